@@ -1,0 +1,142 @@
+//! The robot-dynamics interface: a pure right-hand side ẋ = f(x, E).
+//!
+//! Every model takes the same state, the pose of the centre of mass G and the speeds of the
+//! robot, and the same input, the two motor voltages actually applied (after the driver). Models
+//! implement [`Dynamics`]; [`Model`] is the closed registry of them, keyed as in robot files
+//! (`model: voltage`). Integration is separate ([`Integrator`](super::Integrator)).
+//!
+//! Frames follow REP 103: x forward, y left, φ counter-clockwise from the world x axis.
+
+use std::ops::{Add, Mul};
+
+use super::dynamics_identified::IdentifiedDynamics;
+use super::dynamics_voltage::VoltageDynamics;
+
+/// The state of a differential-drive robot.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct State {
+    /// x of the centre of mass G in the world frame, m.
+    pub x: f64,
+    /// y of the centre of mass G in the world frame, m.
+    pub y: f64,
+    /// Heading φ, rad, counter-clockwise from the world x axis.
+    pub phi: f64,
+    /// Forward speed u of the axle centre B, m/s.
+    pub u: f64,
+    /// Yaw rate ω, rad/s.
+    pub omega: f64,
+}
+
+impl State {
+    /// The names of the state variables, in order.
+    pub const NAMES: [&'static str; 5] = ["x", "y", "phi", "u", "omega"];
+
+    /// The variables in the order of [`State::NAMES`].
+    pub fn to_array(self) -> [f64; 5] {
+        [self.x, self.y, self.phi, self.u, self.omega]
+    }
+
+    /// The first variable that is not finite, by name.
+    pub fn first_non_finite(&self) -> Option<&'static str> {
+        self.to_array()
+            .iter()
+            .position(|v| !v.is_finite())
+            .map(|i| Self::NAMES[i])
+    }
+}
+
+impl Add for State {
+    type Output = State;
+    fn add(self, o: State) -> State {
+        State {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            phi: self.phi + o.phi,
+            u: self.u + o.u,
+            omega: self.omega + o.omega,
+        }
+    }
+}
+
+impl Mul<f64> for State {
+    type Output = State;
+    fn mul(self, k: f64) -> State {
+        State {
+            x: self.x * k,
+            y: self.y * k,
+            phi: self.phi * k,
+            u: self.u * k,
+            omega: self.omega * k,
+        }
+    }
+}
+
+/// The voltages on the two motors, V.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Voltages {
+    /// E_r, right motor.
+    pub right: f64,
+    /// E_l, left motor.
+    pub left: f64,
+}
+
+impl Voltages {
+    /// The common-mode input E_u = (E_r + E_l)/2 of eq. (6).
+    pub fn e_u(&self) -> f64 {
+        0.5 * (self.right + self.left)
+    }
+
+    /// The differential input E_ω = (E_r − E_l)/2 of eq. (6).
+    pub fn e_omega(&self) -> f64 {
+        0.5 * (self.right - self.left)
+    }
+}
+
+/// A robot-dynamics model: the time derivative of the state under applied voltages.
+pub trait Dynamics {
+    /// ẋ = f(x, E).
+    fn derivative(&self, state: &State, e: Voltages) -> State;
+}
+
+/// The kinematics of G, eq. (3): ẋ = u·cos φ − b·ω·sin φ, ẏ = u·sin φ + b·ω·cos φ, φ̇ = ω.
+/// Returns (ẋ, ẏ, φ̇) for the offset b from B to G.
+pub fn kinematics(state: &State, b: f64) -> (f64, f64, f64) {
+    let (s, c) = state.phi.sin_cos();
+    (
+        state.u * c - b * state.omega * s,
+        state.u * s + b * state.omega * c,
+        state.omega,
+    )
+}
+
+/// The registered dynamics models.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Model {
+    /// The paper's eq. (6), driven by motor voltages.
+    Voltage(VoltageDynamics),
+    /// The identified velocity-input model (θ1…θ6).
+    Identified(IdentifiedDynamics),
+}
+
+impl Dynamics for Model {
+    fn derivative(&self, state: &State, e: Voltages) -> State {
+        match self {
+            Model::Voltage(m) => m.derivative(state, e),
+            Model::Identified(m) => m.derivative(state, e),
+        }
+    }
+}
+
+/// A registry entry: how a model is named in files and what it computes.
+#[derive(Debug, Clone, Copy)]
+pub struct ModelInfo {
+    /// The key in robot files (`model: KEY`).
+    pub key: &'static str,
+    /// One line on what the model is.
+    pub summary: &'static str,
+    /// The equations, in plain Unicode.
+    pub formula: &'static str,
+}
+
+/// Every registered dynamics model.
+pub const MODELS: [ModelInfo; 2] = [VoltageDynamics::INFO, IdentifiedDynamics::INFO];

@@ -1,0 +1,120 @@
+//! [`Robot`]: the whole chain of Fig. 2(a) — driver electronics, DC motors, vehicle dynamics —
+//! assembled from a [`RobotSpec`].
+
+use super::driver::Driver;
+use super::dynamics::{Dynamics, Model, State, Voltages};
+use super::dynamics_identified::IdentifiedDynamics;
+use super::dynamics_voltage::VoltageDynamics;
+use super::motor::Motor;
+use super::spec::{ModelKey, RobotSpec};
+
+/// A differential-drive robot ready to simulate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    /// The spec it was built from.
+    pub spec: RobotSpec,
+    /// Each wheel's motor, constants referred to the wheel.
+    pub motor: Motor,
+    /// The driver electronics.
+    pub driver: Driver,
+    /// The dynamics model.
+    pub model: Model,
+    /// The paper's eq. (6) for this robot, whichever model moves it: its constants a1…a4 and
+    /// its analytic steady states are reported for every robot.
+    pub voltage_model: VoltageDynamics,
+}
+
+/// Everything derived at one instant from the state and the applied voltages.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Wheel angular speeds ω_r, ω_l = (u ± d·ω/2)/r, rad/s.
+    pub omega_wheels: (f64, f64),
+    /// Motor currents i = (E − kb·ω_w)/Ra, A.
+    pub currents: (f64, f64),
+    /// Electrical power E·i of each motor, W.
+    pub power: (f64, f64),
+    /// The axle centre B = G − b·(cos φ, sin φ), m.
+    pub axle_center: (f64, f64),
+}
+
+impl Robot {
+    /// Builds the robot a spec describes (the spec is assumed validated).
+    pub fn new(spec: RobotSpec) -> Self {
+        let m = &spec.motor;
+        let motor = Motor::through_gear(
+            m.resistance,
+            m.torque_constant,
+            m.back_emf_constant,
+            m.wheel_inertia,
+            m.rotor_inertia,
+            m.viscous_friction,
+            m.gear_ratio,
+        );
+        let voltage_model = VoltageDynamics::new(
+            spec.mass,
+            spec.inertia,
+            spec.wheel_radius,
+            spec.tire_radius(),
+            spec.wheel_separation,
+            spec.com_offset,
+            motor,
+        );
+        let model = match (spec.model, spec.theta) {
+            (ModelKey::Identified, Some(theta)) => Model::Identified(IdentifiedDynamics {
+                theta,
+                wheel_radius: spec.wheel_radius,
+                wheel_separation: spec.wheel_separation,
+                com_offset: spec.com_offset,
+                back_emf_constant: motor.back_emf_constant,
+            }),
+            _ => Model::Voltage(voltage_model.clone()),
+        };
+        let driver = Driver {
+            gain: spec.driver.gain,
+            max_voltage: spec.driver.max_voltage,
+        };
+        Robot {
+            spec,
+            motor,
+            driver,
+            model,
+            voltage_model,
+        }
+    }
+
+    /// Wheel angular speeds ω_r,l = (u ± d·ω/2)/r, rad/s.
+    pub fn wheel_speeds(&self, s: &State) -> (f64, f64) {
+        let (r, d) = (self.spec.wheel_radius, self.spec.wheel_separation);
+        ((s.u + 0.5 * d * s.omega) / r, (s.u - 0.5 * d * s.omega) / r)
+    }
+
+    /// Wheel speeds, currents, power and the axle centre at state `s` under voltages `e`.
+    pub fn sample(&self, s: &State, e: Voltages) -> Sample {
+        let (wr, wl) = self.wheel_speeds(s);
+        let (ir, il) = (self.motor.current(e.right, wr), self.motor.current(e.left, wl));
+        let b = self.spec.com_offset;
+        Sample {
+            omega_wheels: (wr, wl),
+            currents: (ir, il),
+            power: (e.right * ir, e.left * il),
+            axle_center: (s.x - b * s.phi.cos(), s.y - b * s.phi.sin()),
+        }
+    }
+
+    /// Top forward speed at full voltage: u_max = r·E_max/a4 (exact: ω = 0 on a straight line).
+    pub fn top_speed(&self) -> f64 {
+        match &self.model {
+            Model::Voltage(m) => m.steady_speed(self.driver.max_voltage),
+            Model::Identified(m) => {
+                let e = self.driver.max_voltage;
+                m.references(Voltages { right: e, left: e }).0 / m.theta[3]
+            }
+        }
+    }
+}
+
+impl Dynamics for Robot {
+    fn derivative(&self, state: &State, e: Voltages) -> State {
+        self.model.derivative(state, e)
+    }
+}

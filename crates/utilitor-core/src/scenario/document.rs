@@ -1,0 +1,95 @@
+//! A loaded input file: its name for messages, its text as a [`Node`] tree, and typed reads.
+
+use std::path::{Path, PathBuf};
+
+use serde::de::DeserializeOwned;
+
+use super::de::from_node;
+use super::error::{FieldPath, Issue, LoadError, PathSegment};
+use super::node::{Mark, Node, Value};
+use super::validate::Validate;
+
+/// A parsed YAML file.
+#[derive(Debug, Clone)]
+pub struct Document {
+    /// The name shown in messages: the path as given, or `builtin:NAME`.
+    pub name: String,
+    /// The folder that relative paths in the file are resolved from.
+    pub dir: PathBuf,
+    /// The file's contents.
+    pub root: Node,
+}
+
+impl Document {
+    /// Reads and parses a YAML file.
+    pub fn from_file(path: &Path) -> Result<Self, LoadError> {
+        let text = LoadError::read_to_string(path)?;
+        let dir = path.parent().map(Path::to_owned).unwrap_or_default();
+        Self::from_text(&path.display().to_string(), &text, dir)
+    }
+
+    /// Parses YAML text; `name` is what messages call the file.
+    pub fn from_text(name: &str, text: &str, dir: PathBuf) -> Result<Self, LoadError> {
+        let root = Node::parse(text).map_err(|(mark, message)| {
+            LoadError::single(
+                name,
+                Issue {
+                    path: FieldPath::root(),
+                    mark: Some(mark),
+                    message: format!("not valid YAML: {message}"),
+                },
+            )
+        })?;
+        Ok(Self {
+            name: name.to_owned(),
+            dir,
+            root,
+        })
+    }
+
+    /// Reads `node` (at `path`) as a `T` and validates it. Every issue found carries its place in
+    /// this file.
+    pub fn read<T: DeserializeOwned + Validate>(&self, node: &Node, path: &FieldPath) -> Result<T, LoadError> {
+        let value: T = from_node(node, path).map_err(|e| self.invalid(vec![e.issue]))?;
+        let mut issues = Vec::new();
+        value.validate(path, &mut issues);
+        if issues.is_empty() {
+            Ok(value)
+        } else {
+            Err(self.invalid(issues))
+        }
+    }
+
+    /// An `Invalid` error for this file, the issues placed and sorted.
+    pub fn invalid(&self, issues: Vec<Issue>) -> LoadError {
+        let mut issues: Vec<Issue> = issues
+            .into_iter()
+            .map(|mut i| {
+                i.mark = i.mark.or_else(|| self.place(&i.path));
+                i
+            })
+            .collect();
+        issues.sort_by_key(|i| i.mark.map(|m| (m.line, m.col)));
+        LoadError::Invalid {
+            file: self.name.clone(),
+            issues,
+        }
+    }
+
+    /// The place of the value at `path`, or of its nearest ancestor present in the file.
+    pub fn place(&self, path: &FieldPath) -> Option<Mark> {
+        let mut node = &self.root;
+        for seg in &path.0 {
+            let next = match (seg, &node.value) {
+                (PathSegment::Key(k), Value::Map(_)) => node.get(k),
+                (PathSegment::Index(i), Value::Seq(items)) => items.get(*i),
+                _ => None,
+            };
+            match next {
+                Some(n) => node = n,
+                None => break,
+            }
+        }
+        Some(node.mark)
+    }
+}

@@ -1,0 +1,227 @@
+//! Load errors: what is wrong in an input file, and where.
+//!
+//! A [`LoadError`] carries every [`Issue`] found in one file, each with its [`FieldPath`]
+//! (`robot.motor.resistance`, `robots[0].sensors[2]`) and its place (line and column). Paths are
+//! built innermost-first as errors rise through the reader, and places are looked up in the
+//! file's [`Node`](super::Node) tree, so checks written against plain structs still point at the
+//! right line.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use super::node::Mark;
+
+/// One step of a [`FieldPath`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum PathSegment {
+    /// A mapping key.
+    Key(String),
+    /// A sequence index, from 0.
+    Index(usize),
+}
+
+/// Where a value sits in a document: `robot.motor.resistance`, `robots[0].pose`.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct FieldPath(pub Vec<PathSegment>);
+
+impl FieldPath {
+    /// The document root.
+    pub fn root() -> Self {
+        Self::default()
+    }
+
+    /// This path extended by a mapping key.
+    pub fn key(&self, key: &str) -> Self {
+        let mut p = self.clone();
+        p.0.push(PathSegment::Key(key.to_owned()));
+        p
+    }
+
+    /// This path extended by a sequence index.
+    pub fn index(&self, i: usize) -> Self {
+        let mut p = self.clone();
+        p.0.push(PathSegment::Index(i));
+        p
+    }
+}
+
+impl fmt::Display for FieldPath {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, seg) in self.0.iter().enumerate() {
+            match seg {
+                PathSegment::Key(k) if i == 0 => write!(f, "{k}")?,
+                PathSegment::Key(k) => write!(f, ".{k}")?,
+                PathSegment::Index(n) => write!(f, "[{n}]")?,
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One thing wrong in a file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Issue {
+    /// The value concerned; empty for problems of the file as a whole (syntax, encoding).
+    pub path: FieldPath,
+    /// Where in the file; `None` when the file has no such place (a missing key of a preset).
+    pub mark: Option<Mark>,
+    /// What is wrong and, where it helps, the fix.
+    pub message: String,
+}
+
+impl Issue {
+    /// An issue at `path` whose place is not known yet.
+    pub fn at(path: FieldPath, message: impl Into<String>) -> Self {
+        Self {
+            path,
+            mark: None,
+            message: message.into(),
+        }
+    }
+}
+
+/// An input file could not be loaded.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LoadError {
+    /// The file does not exist.
+    #[error("error: {file}: no such file")]
+    NotFound {
+        /// The file as named by the user.
+        file: PathBuf,
+    },
+    /// The file exists but could not be read.
+    #[error("error: {file}: {message}")]
+    Unreadable {
+        /// The file as named by the user.
+        file: PathBuf,
+        /// The operating system's reason.
+        message: String,
+    },
+    /// The file was read and is wrong: every issue found, in file order.
+    #[error("{}", render(file, issues))]
+    Invalid {
+        /// The file's name as shown in messages (a path, or `builtin:NAME`).
+        file: String,
+        /// Every issue, sorted by place.
+        issues: Vec<Issue>,
+    },
+}
+
+impl LoadError {
+    /// Reads a whole file as text, mapping the I/O error to a `LoadError`.
+    pub fn read_to_string(path: &std::path::Path) -> Result<String, LoadError> {
+        std::fs::read_to_string(path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => LoadError::NotFound { file: path.to_owned() },
+            _ => LoadError::Unreadable {
+                file: path.to_owned(),
+                message: e.to_string(),
+            },
+        })
+    }
+
+    /// An `Invalid` error with one issue.
+    pub fn single(file: impl Into<String>, issue: Issue) -> Self {
+        LoadError::Invalid {
+            file: file.into(),
+            issues: vec![issue],
+        }
+    }
+}
+
+fn render(file: &str, issues: &[Issue]) -> String {
+    let lines: Vec<String> = issues
+        .iter()
+        .map(|i| {
+            let place = match i.mark {
+                Some(m) if m.col > 0 => format!("{file}:{}:{}", m.line, m.col),
+                Some(m) => format!("{file}:{}", m.line),
+                None => file.to_owned(),
+            };
+            if i.path.0.is_empty() {
+                format!("error: {place}: {}", i.message)
+            } else {
+                format!("error: {place}: {}: {}", i.path, i.message)
+            }
+        })
+        .collect();
+    lines.join("\n")
+}
+
+/// The candidate closest to `word` by edit distance, when it is close enough to be a likely typo.
+///
+/// ```
+/// use utilitor_core::scenario::did_you_mean;
+/// assert_eq!(did_you_mean("resistence", ["resistance", "gear_ratio"]), Some("resistance"));
+/// assert_eq!(did_you_mean("zzz", ["resistance"]), None);
+/// ```
+pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    candidates
+        .into_iter()
+        .map(|c| (edit_distance(word, c), c))
+        .filter(|(d, c)| *d <= (c.len().max(word.len()) / 3).max(1))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+/// `" (did you mean 'x'?)"`, or nothing.
+pub(crate) fn suggestion<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
+    did_you_mean(word, candidates)
+        .map(|c| format!(" (did you mean '{c}'?)"))
+        .unwrap_or_default()
+}
+
+/// Edit distance counting insertions, deletions, substitutions and swaps of neighbours
+/// (optimal string alignment), so `iwvan` is one edit from `ivwan`.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
+    }
+    d[0] = (0..=b.len()).collect();
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            d[i][j] = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                d[i][j] = d[i][j].min(d[i - 2][j - 2] + 1);
+            }
+        }
+    }
+    d[a.len()][b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_print_like_accessors() {
+        let p = FieldPath::root().key("robots").index(0).key("motor").key("resistance");
+        assert_eq!(p.to_string(), "robots[0].motor.resistance");
+    }
+
+    #[test]
+    fn rendering_names_file_place_and_path() {
+        let err = LoadError::Invalid {
+            file: "office.yaml".into(),
+            issues: vec![Issue {
+                path: FieldPath::root().key("robot").key("wheel_radius"),
+                mark: Some(Mark { line: 14, col: 7 }),
+                message: "must be > 0, got -0.1".into(),
+            }],
+        };
+        assert_eq!(
+            err.to_string(),
+            "error: office.yaml:14:7: robot.wheel_radius: must be > 0, got -0.1"
+        );
+    }
+
+    #[test]
+    fn edit_distance_counts_edits() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("same", "same"), 0);
+        assert_eq!(edit_distance("iwvan", "ivwan"), 1);
+    }
+}

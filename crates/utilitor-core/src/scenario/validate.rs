@@ -1,0 +1,63 @@
+//! Value checks run after a file is read: ranges, signs, consistency between keys.
+//!
+//! A spec type implements [`Validate`], calling [`Check`]'s methods for each field; the issues
+//! collected are placed in the file by [`Document::read`](super::Document::read).
+
+use super::error::{FieldPath, Issue};
+
+/// A spec whose values can be checked once read.
+pub trait Validate {
+    /// Pushes one [`Issue`] per wrong value found at or below `path`.
+    fn validate(&self, path: &FieldPath, issues: &mut Vec<Issue>);
+}
+
+/// Collects issues for the fields of one mapping at `path`.
+pub struct Check<'a> {
+    path: &'a FieldPath,
+    issues: &'a mut Vec<Issue>,
+}
+
+impl<'a> Check<'a> {
+    /// Checks for the mapping at `path`.
+    pub fn new(path: &'a FieldPath, issues: &'a mut Vec<Issue>) -> Self {
+        Self { path, issues }
+    }
+
+    /// Records that `key` is wrong.
+    pub fn fail(&mut self, key: &str, message: impl Into<String>) {
+        self.issues.push(Issue::at(self.path.key(key), message));
+    }
+
+    /// `value` must be finite and > 0.
+    pub fn positive(&mut self, key: &str, value: f64) {
+        if !(value.is_finite() && value > 0.0) {
+            self.fail(key, format!("must be > 0, got {value}"));
+        }
+    }
+
+    /// `value` must be finite and ≥ 0.
+    pub fn non_negative(&mut self, key: &str, value: f64) {
+        if !(value.is_finite() && value >= 0.0) {
+            self.fail(key, format!("must be ≥ 0, got {value}"));
+        }
+    }
+
+    /// `value` must be finite.
+    pub fn finite(&mut self, key: &str, value: f64) {
+        if !value.is_finite() {
+            self.fail(key, format!("must be a finite number, got {value}"));
+        }
+    }
+
+    /// `value` must lie in `[lo, hi]`.
+    pub fn within(&mut self, key: &str, value: f64, lo: f64, hi: f64) {
+        if !(lo..=hi).contains(&value) {
+            self.fail(key, format!("must be in [{lo}, {hi}], got {value}"));
+        }
+    }
+
+    /// Validates a nested spec under `key`.
+    pub fn nested(&mut self, key: &str, spec: &impl Validate) {
+        spec.validate(&self.path.key(key), self.issues);
+    }
+}

@@ -1,0 +1,31 @@
+//! Run errors: a simulation that cannot start or cannot go on.
+
+/// Why a run stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// A run setting is out of range.
+    #[error("error: {name}: {message}")]
+    BadSetting {
+        /// The setting, as the CLI and the Python API name it (`dt`, `control_period`).
+        name: &'static str,
+        /// What is wrong and the fix.
+        message: String,
+    },
+    /// The state stopped being finite: the model or the step size is unstable.
+    #[error(
+        "error: robot '{robot}': {variable} became {value} at t = {time} s (step {step}); \
+         the integration is unstable: lower dt, or check the robot's parameters"
+    )]
+    NonFinite {
+        /// The robot's name.
+        robot: String,
+        /// The first state variable that is not finite.
+        variable: &'static str,
+        /// Its value (inf or NaN).
+        value: f64,
+        /// Simulated time when it was found, s.
+        time: f64,
+        /// Integration step count when it was found.
+        step: usize,
+    },
+}

@@ -1,0 +1,16 @@
+//! Running robots through time.
+//!
+//! - [`timing`]: control periods, zero-order hold and integration steps ([`Timing`]).
+//! - [`drive`]: a robot under a voltage schedule, open loop ([`drive()`](drive::drive)).
+//! - [`trajectory`]: the recorded columns ([`Trajectory`], [`COLUMNS`]).
+//! - [`error`]: why a run stops ([`RunError`]).
+
+pub mod drive;
+pub mod error;
+pub mod timing;
+pub mod trajectory;
+
+pub use drive::drive;
+pub use error::RunError;
+pub use timing::Timing;
+pub use trajectory::{Trajectory, COLUMNS, CSV_COLUMNS};

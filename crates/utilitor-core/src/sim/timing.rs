@@ -1,0 +1,83 @@
+//! Simulated time: control periods under a zero-order hold, each split into integration steps.
+//!
+//! Control instants are t_k = k·T from 0; the voltages are held over [t_k, t_k+1). Each period is
+//! integrated in n = ⌈T/dt⌉ equal steps of h = T/n ≤ dt, so `dt` is the largest step. When 1/T is
+//! a whole number of hertz, t_k is computed as k/(1/T), which keeps decimal instants exact in
+//! output (0.15, not 0.15000000000000002).
+
+use super::error::RunError;
+
+/// The run's clock settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Largest integration step, s.
+    pub dt: f64,
+    /// Control period T: the zero-order hold of the voltages, s.
+    pub control_period: f64,
+}
+
+impl Default for Timing {
+    fn default() -> Self {
+        Timing {
+            dt: 0.001,
+            control_period: 0.05,
+        }
+    }
+}
+
+impl Timing {
+    /// Checks both settings are finite and > 0.
+    pub fn validate(&self) -> Result<(), RunError> {
+        for (name, v) in [("dt", self.dt), ("control_period", self.control_period)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(RunError::BadSetting {
+                    name,
+                    message: format!("must be a time > 0 s, got {v}"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The control rate 1/T when it is a whole number of hertz.
+    fn whole_rate(&self) -> Option<f64> {
+        let rate = 1.0 / self.control_period;
+        let whole = rate.round();
+        (whole >= 1.0 && (rate - whole).abs() < 1e-9 * whole).then_some(whole)
+    }
+
+    /// The k-th control instant t_k = k·T, s.
+    pub fn instant(&self, k: usize) -> f64 {
+        match self.whole_rate() {
+            Some(rate) => k as f64 / rate,
+            None => k as f64 * self.control_period,
+        }
+    }
+
+    /// The instants 0, T, 2T, … up to `duration`, and `duration` itself when it is not one of them.
+    ///
+    /// ```
+    /// use utilitor_core::sim::Timing;
+    /// let t = Timing { dt: 0.001, control_period: 0.05 };
+    /// assert_eq!(t.instants(0.15), vec![0.0, 0.05, 0.1, 0.15]);
+    /// assert_eq!(t.instants(0.12), vec![0.0, 0.05, 0.1, 0.12]);
+    /// ```
+    pub fn instants(&self, duration: f64) -> Vec<f64> {
+        let tol = 1e-9 * duration.abs().max(1.0);
+        let count = ((duration + tol) / self.control_period).floor() as usize;
+        let mut out: Vec<f64> = (0..=count).map(|k| self.instant(k)).collect();
+        let last = out.last_mut().expect("t_0 = 0 is always an instant");
+        if (*last - duration).abs() <= tol {
+            *last = duration;
+        } else {
+            out.push(duration);
+        }
+        out
+    }
+
+    /// `n` equal steps of `h ≤ dt` covering `span`.
+    pub fn substeps(&self, span: f64) -> (usize, f64) {
+        let n = ((span / self.dt) * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        (n, span / n as f64)
+    }
+}

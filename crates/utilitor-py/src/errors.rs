@@ -1,0 +1,31 @@
+//! Core errors as Python exceptions: each core variant maps to exactly one class of
+//! `utilitor.errors`, where the classes are defined (once, in Python).
+
+use pyo3::prelude::*;
+use pyo3::PyErr;
+use utilitor_core::scenario::LoadError;
+use utilitor_core::sim::RunError;
+
+fn raise(py: Python<'_>, class: &str, message: String) -> PyErr {
+    match py.import("utilitor.errors").and_then(|m| m.getattr(class)) {
+        Ok(cls) => PyErr::from_value(
+            cls.call1((message,))
+                .unwrap_or_else(|e| e.into_value(py).into_bound(py).into_any()),
+        ),
+        Err(e) => e,
+    }
+}
+
+/// `LoadError::NotFound` → `MissingFileError` (a `FileNotFoundError`); every other
+/// `LoadError` → `utilitor.errors.LoadError` (a `ValueError`).
+pub fn load_error(e: LoadError) -> PyErr {
+    Python::attach(|py| match e {
+        LoadError::NotFound { .. } => raise(py, "MissingFileError", e.to_string()),
+        LoadError::Unreadable { .. } | LoadError::Invalid { .. } => raise(py, "LoadError", e.to_string()),
+    })
+}
+
+/// Every `RunError` → `utilitor.errors.RunError`.
+pub fn run_error(e: RunError) -> PyErr {
+    Python::attach(|py| raise(py, "RunError", e.to_string()))
+}

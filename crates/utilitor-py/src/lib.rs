@@ -1,0 +1,19 @@
+//! `utilitor._core`: the thin Python binding of utilitor-core. This file is the one list of what
+//! Python sees; the public API is the `utilitor` package on top of it.
+
+use pyo3::prelude::*;
+
+mod drive;
+mod errors;
+mod robot;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<robot::PyRobot>()?;
+    m.add_function(wrap_pyfunction!(robot::presets, m)?)?;
+    m.add_function(wrap_pyfunction!(drive::drive, m)?)?;
+    m.add_function(wrap_pyfunction!(drive::read_schedule, m)?)?;
+    m.add_function(wrap_pyfunction!(drive::trajectory_columns, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
