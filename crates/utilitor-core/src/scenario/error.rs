@@ -147,17 +147,20 @@ fn render(file: &str, issues: &[Issue]) -> String {
     lines.join("\n")
 }
 
-/// The candidate closest to `word` by edit distance, when it is close enough to be a likely typo.
+/// The candidate closest to `word` by edit distance, when it is close enough to be a likely typo;
+/// a candidate that `word` begins (`pioneer` → `pioneer-p3dx`) counts as one edit away.
 ///
 /// ```
 /// use utilitor_core::scenario::did_you_mean;
 /// assert_eq!(did_you_mean("resistence", ["resistance", "gear_ratio"]), Some("resistance"));
+/// assert_eq!(did_you_mean("pioneer", ["ivwan", "pioneer-p3dx"]), Some("pioneer-p3dx"));
 /// assert_eq!(did_you_mean("zzz", ["resistance"]), None);
 /// ```
 pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let prefix = |c: &str| word.len() >= 3 && c.starts_with(word);
     candidates
         .into_iter()
-        .map(|c| (edit_distance(word, c), c))
+        .map(|c| (if prefix(c) { 1 } else { edit_distance(word, c) }, c))
         .filter(|(d, c)| *d <= (c.len().max(word.len()) / 3).max(1))
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c)

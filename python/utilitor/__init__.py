@@ -1,0 +1,35 @@
+"""utilitor: behaviour-based control of voltage-driven differential-drive robots.
+
+The system of Delgado-Mata, Velázquez and Gutiérrez, *Behavioural Architecture for a
+Differential-Drive Mobile Robot* (the IVWAN robot): a type (2,0) robot whose motion comes from
+the voltages on its two DC motors (the paper's eq. 1–6).
+
+>>> import utilitor
+>>> robot = utilitor.Robot.preset("ivwan")
+>>> run = utilitor.drive(robot, [(0.0, 12.0, 12.0)], duration=2.0)
+>>> bool(run.x[-1] > 0)
+True
+"""
+
+from utilitor import errors
+from utilitor._core import __version__
+from utilitor.drive import CSV_COLUMNS, DEMO_DURATION, Trajectory, demo_schedule, drive
+from utilitor.errors import LoadError, MissingFileError, RunError, UtilitorError
+from utilitor.robot import Preset, Robot, presets
+
+__all__ = [
+    "CSV_COLUMNS",
+    "DEMO_DURATION",
+    "LoadError",
+    "MissingFileError",
+    "Preset",
+    "Robot",
+    "RunError",
+    "Trajectory",
+    "UtilitorError",
+    "__version__",
+    "demo_schedule",
+    "drive",
+    "errors",
+    "presets",
+]

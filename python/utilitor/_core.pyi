@@ -1,0 +1,33 @@
+"""Types of the compiled module ``utilitor._core`` (private: use the ``utilitor`` package)."""
+
+from typing import Any, final
+
+import numpy as np
+
+__all__ = ["Robot", "__version__", "drive", "presets", "read_schedule", "trajectory_columns"]
+__version__: str
+
+@final
+class Robot:
+    @staticmethod
+    def from_yaml(path: str) -> Robot: ...
+    @staticmethod
+    def preset(name: str) -> Robot: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def model(self) -> str: ...
+    def constants(self) -> dict[str, Any]: ...
+    def spec(self) -> dict[str, Any]: ...
+
+def presets() -> list[tuple[str, str, str]]: ...
+def read_schedule(path: str) -> list[tuple[float, float, float]]: ...
+def drive(
+    robot: Robot,
+    steps: list[tuple[float, float, float]],
+    duration: float,
+    dt: float,
+    control_period: float,
+    name: str = "schedule",
+) -> dict[str, np.ndarray]: ...
+def trajectory_columns() -> tuple[list[str], int]: ...

@@ -1,0 +1,137 @@
+"""Open-loop driving: a robot under a schedule of motor voltages (``utilitor drive``).
+
+The robot starts at rest at x = y = φ = 0. The schedule is piecewise constant: each row
+``(t, e_right, e_left)`` holds from its ``t`` until the next row (0 V before the first). At each
+control instant k·T it is sampled, passed through the driver (gain, then saturation at
+±E_max), held for one control period, and the dynamics are integrated with RK4 in steps of at
+most ``dt``.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from utilitor import _core
+from utilitor.errors import LoadError
+from utilitor.robot import Robot
+
+COLUMNS, _CSV_COUNT = _core.trajectory_columns()
+#: The columns of ``trajectory.csv``, in order.
+CSV_COLUMNS: list[str] = COLUMNS[:_CSV_COUNT]
+
+Schedule = str | os.PathLike[str] | Sequence[Sequence[float]] | np.ndarray
+
+#: The four motions of the paper's Fig. 2(b), as fractions of E_max, each followed by 0 V so the
+#: robot comes to rest before the next: a straight line (E_r = E_l), a circle about the stopped
+#: left wheel (E_l = 0), a spin about B (E_r = −E_l), and reverse.
+DEMO_FRACTIONS: list[tuple[float, float, float]] = [
+    (0.0, 0.5, 0.5),
+    (4.0, 0.0, 0.0),
+    (7.0, 0.25, 0.0),
+    (12.0, 0.0, 0.0),
+    (15.0, 0.25, -0.25),
+    (18.0, 0.0, 0.0),
+    (24.0, -0.5, -0.5),
+    (28.0, 0.0, 0.0),
+]
+#: How long the demo runs, s.
+DEMO_DURATION = 31.0
+
+
+def demo_schedule(robot: Robot) -> list[tuple[float, float, float]]:
+    """The Fig. 2(b) demo for ``robot``: :data:`DEMO_FRACTIONS` scaled by its E_max."""
+    e = robot.max_voltage
+    return [(t, fr * e, fl * e) for t, fr, fl in DEMO_FRACTIONS]
+
+
+class Trajectory:
+    """What a drive recorded: one row per control instant, columns as numpy arrays.
+
+    Columns (SI units): ``t``; ``x``, ``y`` of the centre of mass G; ``phi`` (not wrapped);
+    ``u``, ``omega``; ``e_right``, ``e_left`` (the voltages applied from that instant on);
+    ``omega_right``, ``omega_left`` (wheel speeds); ``i_right``, ``i_left`` (motor currents);
+    ``power_right``, ``power_left`` (E·i); ``axle_x``, ``axle_y`` (the axle centre B).
+    Read them as ``traj["x"]`` or ``traj.x``.
+    """
+
+    def __init__(
+        self,
+        columns: dict[str, np.ndarray],
+        robot: Robot,
+        schedule: list[tuple[float, float, float]],
+    ):
+        self._columns = columns
+        self.robot = robot
+        self.schedule = schedule
+
+    @property
+    def columns(self) -> list[str]:
+        """Column names, in order."""
+        return list(self._columns)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self._columns[name]
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        try:
+            return self.__dict__["_columns"][name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __len__(self) -> int:
+        return len(self._columns["t"])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._columns)
+
+    def distance(self) -> float:
+        """Length of the path of G, m."""
+        return float(np.sum(np.hypot(np.diff(self["x"]), np.diff(self["y"]))))
+
+    def to_csv(self, path: str | os.PathLike[str]) -> Path:
+        """Writes ``trajectory.csv``: the header ``t,x,y,phi,u,omega,e_right,e_left,omega_right,
+        omega_left,i_right,i_left`` and one row per control instant, numbers in shortest
+        round-trip form."""
+        path = Path(path)
+        cols = [self._columns[c].tolist() for c in CSV_COLUMNS]
+        with path.open("w", newline="") as f:
+            f.write(",".join(CSV_COLUMNS) + "\n")
+            for row in zip(*cols, strict=True):
+                f.write(",".join(repr(v) for v in row) + "\n")
+        return path
+
+
+def _rows(schedule: Schedule) -> tuple[list[tuple[float, float, float]], str]:
+    if isinstance(schedule, str | os.PathLike):
+        return _core.read_schedule(os.fspath(schedule)), os.fspath(schedule)
+    array = np.asarray(schedule, dtype=float)
+    if array.ndim != 2 or array.shape[1] != 3:
+        raise LoadError(f"error: schedule: expected rows of (t, e_right, e_left), got shape {array.shape}")
+    return [tuple(r) for r in array.tolist()], "schedule"
+
+
+def drive(
+    robot: Robot,
+    schedule: Schedule,
+    duration: float,
+    dt: float = 0.001,
+    control_period: float = 0.05,
+) -> Trajectory:
+    """Drives ``robot`` from rest at the origin under ``schedule`` for ``duration`` seconds.
+
+    ``schedule`` is a CSV file (header ``t,e_right,e_left``) or rows ``(t, e_right, e_left)``.
+    Raises :class:`utilitor.errors.LoadError` for a bad schedule and
+    :class:`utilitor.errors.RunError` for a bad setting or an unstable integration.
+
+    >>> import utilitor
+    >>> run = utilitor.drive(utilitor.Robot.preset("ivwan"), [(0.0, 12.0, 12.0)], duration=1.0)
+    >>> len(run), float(run.t[-1])
+    (21, 1.0)
+    """
+    rows, name = _rows(schedule)
+    columns = _core.drive(robot._core, rows, float(duration), float(dt), float(control_period), name)
+    return Trajectory(dict(columns), robot, rows)

@@ -1,0 +1,72 @@
+"""Shared helpers: run the installed ``utilitor`` command as a user would."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+SHARED = REPO.parent / "shared"
+
+
+@dataclass
+class Result:
+    code: int
+    out: str
+    err: str
+
+
+def _cli() -> str:
+    exe = Path(sys.executable).parent / "utilitor"
+    assert exe.exists(), f"the utilitor command is not installed next to {sys.executable}"
+    return str(exe)
+
+
+@pytest.fixture
+def cli():
+    """``cli(*args)`` runs the installed command and returns its exit code, stdout and stderr."""
+
+    def run(*args: str | Path, cwd: Path | None = None) -> Result:
+        p = subprocess.run([_cli(), *map(str, args)], capture_output=True, text=True, cwd=cwd, timeout=300)
+        assert "Traceback" not in p.stderr, p.stderr
+        return Result(p.returncode, p.stdout, p.stderr)
+
+    return run
+
+
+IVWAN_FILE = """\
+robot:
+  name: test-ivwan
+  mass: 120.0
+  inertia: 20.8
+  wheel_radius: 0.20
+  tire_radius: 0.20
+  wheel_separation: 0.70
+  com_offset: 0.0
+  body_radius: 0.45
+  motor:
+    resistance: 0.3
+    torque_constant: 0.8
+    back_emf_constant: 0.8
+    wheel_inertia: 0.2
+    viscous_friction: 0.1
+  driver:
+    gain: 1.0
+    max_voltage: 24.0
+"""
+
+
+@pytest.fixture
+def robot_file(tmp_path: Path):
+    """``robot_file(text=IVWAN_FILE)`` writes a robot file and returns its path."""
+
+    def write(text: str = IVWAN_FILE, name: str = "robot.yaml") -> Path:
+        path = tmp_path / name
+        path.write_text(text)
+        return path
+
+    return write

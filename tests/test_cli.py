@@ -1,0 +1,137 @@
+"""The `utilitor` command as a user runs it."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+from PIL import Image
+
+
+def test_drive_demo_writes_csv_and_pictures(cli, tmp_path):
+    r = cli("drive", "--preset", "ivwan", "--demo", "--out", tmp_path / "demo")
+    assert r.code == 0, r.err
+    for name in ("trajectory.csv", "trajectory.png", "drive.png", "schedule.csv"):
+        assert (tmp_path / "demo" / name).exists(), name
+    for name in ("trajectory.png", "drive.png"):
+        with Image.open(tmp_path / "demo" / name) as im:
+            assert im.format == "PNG" and im.width > 600 and im.height > 600
+            # a real picture, not a blank canvas
+            assert len(set(np.asarray(im.convert("L")).ravel().tolist())) > 20
+    with (tmp_path / "demo" / "trajectory.csv").open() as f:
+        rows = list(csv.reader(f))
+    assert len(rows) == 1 + 31 * 20 + 1
+    assert "wrote" in r.out
+
+
+def test_drive_a_robot_file_under_a_schedule_csv(cli, robot_file, tmp_path):
+    sched = tmp_path / "s.csv"
+    sched.write_text("t,e_right,e_left\n0,12,12\n1.0,12,-12\n")
+    r = cli(
+        "drive",
+        "--robot",
+        robot_file(),
+        "--schedule",
+        sched,
+        "--duration",
+        "2",
+        "--out",
+        tmp_path / "o",
+        "--dt",
+        "0.0005",
+        "--control-period",
+        "0.1",
+    )
+    assert r.code == 0, r.err
+    rows = list(csv.reader((tmp_path / "o" / "trajectory.csv").open()))
+    assert len(rows) == 1 + 21
+    t, er, el = (rows[11][i] for i in (0, 6, 7))
+    assert (float(t), float(er), float(el)) == (1.0, 12.0, -12.0)
+
+
+def test_schedule_round_trips_through_the_demo_file(cli, tmp_path):
+    assert cli("drive", "--preset", "hobby-2wd", "--demo", "--out", tmp_path / "a").code == 0
+    again = cli(
+        "drive",
+        "--preset",
+        "hobby-2wd",
+        "--schedule",
+        tmp_path / "a" / "schedule.csv",
+        "--duration",
+        "31",
+        "--out",
+        tmp_path / "b",
+    )
+    assert again.code == 0, again.err
+    a = (tmp_path / "a" / "trajectory.csv").read_text()
+    assert a == (tmp_path / "b" / "trajectory.csv").read_text()
+
+
+def test_presets_lists_constants_and_prints_a_copyable_file(cli, tmp_path):
+    r = cli("presets")
+    assert r.code == 0
+    for name in ("ivwan", "pioneer-p3dx", "hobby-2wd"):
+        assert name in r.out
+    assert "0.8375" in r.out and "20.6 km/h" in r.out
+    shown = cli("presets", "pioneer-p3dx")
+    (tmp_path / "p3dx.yaml").write_text(shown.out)
+    drive = cli("drive", "--robot", tmp_path / "p3dx.yaml", "--demo", "--out", tmp_path / "o", "--quiet")
+    assert drive.code == 0 and drive.out == ""
+
+
+def test_bad_input_is_one_clear_line_and_status_2(cli, robot_file, tmp_path):
+    bad = robot_file("robot:\n  preset: ivwan\n  motor:\n    resistance: -1\n")
+    r = cli("drive", "--robot", bad, "--demo", "--out", tmp_path / "o")
+    assert r.code == 2
+    assert r.err.strip() == f"error: {bad}:4:17: robot.motor.resistance: must be > 0, got -1"
+
+    r = cli("drive", "--robot", tmp_path / "missing.yaml", "--demo", "--out", tmp_path / "o")
+    assert r.code == 2 and "missing.yaml: no such file" in r.err
+
+    r = cli("drive", "--robot", robot_file("robot: {preset: ivwan\n"), "--demo", "--out", tmp_path / "o")
+    assert r.code == 2 and "not valid YAML" in r.err
+
+    sched = tmp_path / "s.csv"
+    sched.write_text("t,e_right,e_left\n0,1\n")
+    r = cli(
+        "drive",
+        "--preset",
+        "ivwan",
+        "--schedule",
+        sched,
+        "--duration",
+        "1",
+        "--out",
+        tmp_path / "o",
+    )
+    assert r.code == 2 and f"error: {sched}:2: row has 2 values" in r.err
+
+    r = cli("drive", "--preset", "ivwan", "--schedule", sched, "--out", tmp_path / "o")
+    assert r.code == 2 and "--duration is required" in r.err
+
+    r = cli("drive", "--preset", "ivwan", "--demo", "--dt", "-1", "--out", tmp_path / "o")
+    assert r.code == 2 and "must be a finite number > 0" in r.err
+
+    r = cli("drive", "--preset", "ivwn", "--demo", "--out", tmp_path / "o")
+    assert r.code == 2 and "did you mean 'ivwan'?" in r.err
+
+    r = cli(
+        "drive",
+        "--preset",
+        "hobby-2wd",
+        "--demo",
+        "--duration",
+        "400",
+        "--dt",
+        "1",
+        "--control-period",
+        "1",
+        "--out",
+        tmp_path / "o",
+    )
+    assert r.code == 2 and "became" in r.err and "lower dt" in r.err
+
+    blocked = tmp_path / "file"
+    blocked.write_text("")
+    r = cli("drive", "--preset", "ivwan", "--demo", "--out", blocked / "sub")
+    assert r.code == 2 and "cannot write the results" in r.err

@@ -1,0 +1,30 @@
+"""The documentation is executed: docstring examples, and the README's commands are CI's."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import pkgutil
+import re
+
+import pytest
+import utilitor
+from conftest import REPO
+
+MODULES = sorted(m.name for m in pkgutil.iter_modules(utilitor.__path__, "utilitor.") if m.name != "utilitor._core")
+
+
+@pytest.mark.parametrize("name", ["utilitor", *MODULES])
+def test_docstring_examples_hold(name):
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.failed == 0
+
+
+def test_readme_starts_with_the_two_commands_and_ci_runs_the_test_one():
+    readme = (REPO / "README.md").read_text()
+    commands = re.findall(r"^```(?:sh|bash)\n(.+?)\n```", readme, flags=re.M | re.S)[:2]
+    assert len(commands) == 2
+    main, tests = commands
+    assert "utilitor" in main and "pip install ." in main
+    assert "pytest" in tests and "cargo test" in tests
+    assert tests in (REPO / ".ci" / "run").read_text()

@@ -1,0 +1,112 @@
+"""utilitor.drive: the schedule, the hold, the recorded columns, the identified model."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+import utilitor
+from utilitor.drive import DEMO_FRACTIONS
+
+
+@pytest.fixture(scope="module")
+def ivwan():
+    return utilitor.Robot.preset("ivwan")
+
+
+def test_rows_run_from_zero_to_the_duration_inclusive(ivwan):
+    run = utilitor.drive(ivwan, [(0.0, 10.0, 10.0)], duration=2.0, control_period=0.05)
+    assert len(run) == 41
+    np.testing.assert_allclose(run.t, np.arange(41) * 0.05, rtol=0, atol=1e-12)
+    assert run.t[-1] == 2.0
+    # A duration that is not a whole number of periods still ends on it.
+    assert utilitor.drive(ivwan, [(0.0, 1.0, 1.0)], duration=0.12).t.tolist() == [
+        0.0,
+        0.05,
+        0.1,
+        0.12,
+    ]
+
+
+def test_the_hold_samples_the_schedule_at_each_control_instant(ivwan):
+    rows = [(0.1, 6.0, 6.0), (0.12, 9.0, -9.0), (0.3, 1.0, 2.0)]
+    run = utilitor.drive(ivwan, rows, duration=0.4, control_period=0.05)
+    applied = dict(zip(np.round(run.t, 9), zip(run.e_right, run.e_left, strict=True), strict=True))
+    assert applied[0.0] == (0.0, 0.0) and applied[0.05] == (0.0, 0.0)  # before the first row: 0 V
+    assert applied[0.1] == (
+        6.0,
+        6.0,
+    )  # a row on an instant takes effect at it, despite 2·0.05 ≠ 0.1
+    assert applied[0.15] == (9.0, -9.0)  # a row between instants takes effect at the next one
+    assert applied[0.3] == (1.0, 2.0)
+    # Nothing moves until the first voltage is applied.
+    assert run.u[run.t <= 0.1 + 1e-12].tolist() == [0.0, 0.0, 0.0]
+
+
+def test_driver_saturation_keeps_voltages_within_max(ivwan):
+    run = utilitor.drive(ivwan, [(0.0, 100.0, -30.0)], duration=0.1)
+    assert (run.e_right[0], run.e_left[0]) == (24.0, -24.0)
+
+
+def test_currents_and_wheel_speeds_follow_the_motor_equations(ivwan):
+    run = utilitor.drive(ivwan, [(0.0, 20.0, 8.0)], duration=3.0)
+    r, d, ra, kb = 0.2, 0.7, 0.3, 0.8
+    np.testing.assert_allclose(run.omega_right, (run.u + d * run.omega / 2) / r, rtol=1e-12)
+    np.testing.assert_allclose(run.omega_left, (run.u - d * run.omega / 2) / r, rtol=1e-12)
+    np.testing.assert_allclose(run.i_right, (run.e_right - kb * run.omega_right) / ra, rtol=1e-12)
+    np.testing.assert_allclose(run.power_left, run.e_left * run.i_left, rtol=1e-12)
+    # G = B + b·(cos φ, sin φ)
+    np.testing.assert_allclose(run.x, run.axle_x + 0.05 * np.cos(run.phi), atol=1e-12)
+
+
+def test_csv_has_exactly_the_documented_header(ivwan, tmp_path):
+    run = utilitor.drive(ivwan, [(0.0, 12.0, 6.0)], duration=1.0)
+    path = run.to_csv(tmp_path / "trajectory.csv")
+    with path.open() as f:
+        rows = list(csv.reader(f))
+    header = "t,x,y,phi,u,omega,e_right,e_left,omega_right,omega_left,i_right,i_left"
+    assert ",".join(rows[0]) == header
+    assert len(rows) == 1 + 21
+    assert float(rows[-1][1]) == run.x[-1]  # shortest round-trip text: exact
+
+
+def test_identified_model_settles_at_its_reference(robot_file):
+    # Straight line: θ3·ω² = 0, so u_ss = u_ref/θ4 with u_ref = r·E/kb (kb at the wheel).
+    robot = utilitor.Robot.from_yaml(robot_file("robot: {preset: pioneer-p3dx, model: identified}\n"))
+    assert robot.model == "identified"
+    run = utilitor.drive(robot, [(0.0, 6.0, 6.0)], duration=5.0)
+    u_ref = 0.0975 * 6.0 / (0.0229 * 38.3)
+    assert run.u[-1] == pytest.approx(u_ref / 0.9965, rel=1e-6)
+    # θ1 is the time constant of u: after θ1 seconds u has covered 1 − 1/e of the way.
+    k = int(np.searchsorted(run.t, 0.2604 - 1e-9))
+    frac = run.u[k] / (u_ref / 0.9965)
+    assert frac == pytest.approx(1 - np.exp(-0.9965 * run.t[k] / 0.2604), rel=1e-6)
+
+
+def test_demo_holds_the_four_motions_of_fig_2b(ivwan):
+    run = utilitor.drive(ivwan, utilitor.demo_schedule(ivwan), utilitor.DEMO_DURATION)
+    pairs = {(fr, fl) for _, fr, fl in DEMO_FRACTIONS}
+    assert {(0.5, 0.5), (0.25, 0.0), (0.25, -0.25), (-0.5, -0.5)} <= pairs
+    straight = run.t < 4.0
+    assert np.all(run.y[straight] == 0.0) and np.all(run.phi[straight] == 0.0)
+    assert run.u.min() < 0 < run.u.max()  # it reverses
+
+
+def test_bad_settings_and_unstable_steps_raise_run_errors(ivwan):
+    with pytest.raises(utilitor.RunError, match="dt: must be a time > 0"):
+        utilitor.drive(ivwan, [(0.0, 1.0, 1.0)], duration=1.0, dt=0.0)
+    hobby = utilitor.Robot.preset("hobby-2wd")
+    with pytest.raises(utilitor.RunError, match=r"robot 'hobby-2wd': \w+ became (inf|-inf|NaN) at t = .* lower dt"):
+        utilitor.drive(hobby, [(0.0, 6.0, 6.0)], duration=200.0, dt=1.0, control_period=1.0)
+
+
+def test_bad_schedules_name_the_row(ivwan, tmp_path):
+    path = tmp_path / "s.csv"
+    path.write_text("t,e_right,e_left\n0,1,1\n0.5,2,two\n")
+    with pytest.raises(utilitor.LoadError, match=r"s.csv:3: e_left must be a number, got 'two'"):
+        utilitor.drive(ivwan, path, duration=1.0)
+    with pytest.raises(utilitor.LoadError, match=r"t must increase"):
+        utilitor.drive(ivwan, [(1.0, 0, 0), (0.5, 1, 1)], duration=1.0)
+    with pytest.raises(utilitor.LoadError, match=r"rows of \(t, e_right, e_left\)"):
+        utilitor.drive(ivwan, [(1.0, 0)], duration=1.0)
