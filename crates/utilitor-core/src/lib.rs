@@ -11,12 +11,16 @@
 //!
 //! - [`robot`]: the robot file, presets, driver, motors, dynamics models, integrators.
 //! - [`sim`]: simulated time and runs ([`sim::drive()`]: open loop under a voltage schedule).
+//! - [`world`]: walls, shapes, ROS occupancy maps, moving obstacles; raycasts and free space.
 //! - [`scenario`]: input files with every value's place, and the errors that name it.
+//! - [`math`]: [`math::Vec2`] and [`math::Pose`].
 //!
 //! Nothing here draws, prints, reads the clock or knows about Python.
 
 #![warn(missing_docs)]
 
+pub mod math;
 pub mod robot;
 pub mod scenario;
 pub mod sim;
+pub mod world;

@@ -1,0 +1,126 @@
+//! The few geometric types everything else uses: [`Vec2`] and [`Pose`].
+
+use std::ops::{Add, Mul, Neg, Sub};
+
+/// A point or a vector in the plane, m.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Vec2 {
+    /// x, m.
+    pub x: f64,
+    /// y, m.
+    pub y: f64,
+}
+
+impl Vec2 {
+    /// (x, y).
+    pub const fn new(x: f64, y: f64) -> Self {
+        Self { x, y }
+    }
+
+    /// The unit vector at angle `a` (rad) from the x axis.
+    pub fn from_angle(a: f64) -> Self {
+        let (s, c) = a.sin_cos();
+        Self { x: c, y: s }
+    }
+
+    /// Dot product.
+    pub fn dot(self, o: Vec2) -> f64 {
+        self.x * o.x + self.y * o.y
+    }
+
+    /// z of the cross product: self.x·o.y − self.y·o.x.
+    pub fn cross(self, o: Vec2) -> f64 {
+        self.x * o.y - self.y * o.x
+    }
+
+    /// Length.
+    pub fn norm(self) -> f64 {
+        self.x.hypot(self.y)
+    }
+
+    /// This vector scaled to length 1 (itself when it is zero).
+    pub fn normalized(self) -> Vec2 {
+        let n = self.norm();
+        if n > 0.0 {
+            self * (1.0 / n)
+        } else {
+            self
+        }
+    }
+
+    /// Rotated by `a` rad counter-clockwise.
+    pub fn rotated(self, a: f64) -> Vec2 {
+        let (s, c) = a.sin_cos();
+        Vec2 {
+            x: c * self.x - s * self.y,
+            y: s * self.x + c * self.y,
+        }
+    }
+
+    /// Rotated by a quarter turn counter-clockwise: (−y, x).
+    pub fn perp(self) -> Vec2 {
+        Vec2 { x: -self.y, y: self.x }
+    }
+}
+
+impl Add for Vec2 {
+    type Output = Vec2;
+    fn add(self, o: Vec2) -> Vec2 {
+        Vec2::new(self.x + o.x, self.y + o.y)
+    }
+}
+
+impl Sub for Vec2 {
+    type Output = Vec2;
+    fn sub(self, o: Vec2) -> Vec2 {
+        Vec2::new(self.x - o.x, self.y - o.y)
+    }
+}
+
+impl Mul<f64> for Vec2 {
+    type Output = Vec2;
+    fn mul(self, k: f64) -> Vec2 {
+        Vec2::new(self.x * k, self.y * k)
+    }
+}
+
+impl Neg for Vec2 {
+    type Output = Vec2;
+    fn neg(self) -> Vec2 {
+        Vec2::new(-self.x, -self.y)
+    }
+}
+
+/// A position and a heading in the plane (REP 103: yaw counter-clockwise from x).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose {
+    /// Position, m.
+    pub position: Vec2,
+    /// Heading, rad.
+    pub yaw: f64,
+}
+
+impl Pose {
+    /// (x, y, yaw).
+    pub const fn new(x: f64, y: f64, yaw: f64) -> Self {
+        Self {
+            position: Vec2::new(x, y),
+            yaw,
+        }
+    }
+
+    /// `local`, a pose in this pose's frame, expressed in the parent frame.
+    ///
+    /// ```
+    /// use utilitor_core::math::Pose;
+    /// let base = Pose::new(1.0, 0.0, std::f64::consts::FRAC_PI_2);
+    /// let sonar = base.compose(Pose::new(0.2, 0.0, 0.0));
+    /// assert!((sonar.position.x - 1.0).abs() < 1e-12 && (sonar.position.y - 0.2).abs() < 1e-12);
+    /// ```
+    pub fn compose(self, local: Pose) -> Pose {
+        Pose {
+            position: self.position + local.position.rotated(self.yaw),
+            yaw: self.yaw + local.yaw,
+        }
+    }
+}

@@ -1,0 +1,28 @@
+//! The 2-D world a robot drives in: static shapes, ROS occupancy maps, moving obstacles, beacons.
+//!
+//! - [`spec`]: the world file ([`WorldSpec`]); [`map_file`]: ROS map_server maps, as Nav2 reads them.
+//! - [`shape`]: static obstacles ([`Shape`]); [`shape_grid`]: their spatial grid ([`ShapeGrid`]).
+//! - [`occupancy`]: a map in the world ([`OccupancyGrid`]), ray-marched by [`dda`].
+//! - [`moving`]: obstacles on paths ([`MovingObstacle`]).
+//! - [`ray`]: rays, hits and the primitive intersections.
+//! - [`scene`]: the assembled [`World`] with `raycast` and `is_free`.
+//!
+//! Every query takes a time `t`, so moving obstacles are where they are at that instant.
+
+pub mod dda;
+pub mod map_file;
+pub mod moving;
+pub mod occupancy;
+pub mod ray;
+pub mod scene;
+pub mod shape;
+pub mod shape_grid;
+pub mod spec;
+
+pub use moving::MovingObstacle;
+pub use occupancy::OccupancyGrid;
+pub use ray::{Hit, Ray};
+pub use scene::{Beacon, World};
+pub use shape::Shape;
+pub use shape_grid::ShapeGrid;
+pub use spec::WorldSpec;
