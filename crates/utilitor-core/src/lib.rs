@@ -11,6 +11,7 @@
 //!
 //! - [`robot`]: the robot file, presets, driver, motors, dynamics models, integrators.
 //! - [`sim`]: simulated time and runs ([`sim::drive()`]: open loop under a voltage schedule).
+//! - [`sensing`]: sonar cones and arrays, odometry, bumper, camera; seeded noise.
 //! - [`world`]: walls, shapes, ROS occupancy maps, moving obstacles; raycasts and free space.
 //! - [`scenario`]: input files with every value's place, and the errors that name it.
 //! - [`math`]: [`math::Vec2`] and [`math::Pose`].
@@ -22,5 +23,6 @@
 pub mod math;
 pub mod robot;
 pub mod scenario;
+pub mod sensing;
 pub mod sim;
 pub mod world;

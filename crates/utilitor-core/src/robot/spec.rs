@@ -23,6 +23,7 @@ use serde::Deserialize;
 
 use super::preset;
 use crate::scenario::{Check, Document, FieldPath, Issue, LoadError, Node, Validate};
+use crate::sensing::{read_sensors, SensorSpec};
 
 /// A robot file: one `robot:` mapping.
 #[derive(Debug, Clone, Deserialize)]
@@ -86,6 +87,12 @@ pub struct RobotSpec {
     pub motor: MotorSpec,
     /// The driver electronics.
     pub driver: DriverSpec,
+    /// Accepts the `sensors:` key; the list is read by [`read_sensors`] into `sensors`.
+    #[serde(default, rename = "sensors")]
+    sensors_key: Option<serde::de::IgnoredAny>,
+    /// The sensors, arrays expanded, in file order.
+    #[serde(skip)]
+    pub sensors: Vec<SensorSpec>,
 }
 
 fn default_name() -> String {
@@ -163,7 +170,9 @@ impl RobotSpec {
                 preset.node().merged(node.clone())
             }
         };
-        doc.read(&merged, path)
+        let mut spec: RobotSpec = doc.read(&merged, path)?;
+        spec.sensors = read_sensors(doc, merged.get("sensors"), &path.key("sensors"), spec.body_radius)?;
+        Ok(spec)
     }
 
     /// A built-in preset by name.

@@ -7,6 +7,7 @@ use super::dynamics_identified::IdentifiedDynamics;
 use super::dynamics_voltage::VoltageDynamics;
 use super::motor::Motor;
 use super::spec::{ModelKey, RobotSpec};
+use crate::sensing::Sensors;
 
 /// A differential-drive robot ready to simulate.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,6 +20,8 @@ pub struct Robot {
     pub driver: Driver,
     /// The dynamics model.
     pub model: Model,
+    /// The sensors.
+    pub sensors: Sensors,
     /// The paper's eq. (6) for this robot, whichever model moves it: its constants a1…a4 and
     /// its analytic steady states are reported for every robot.
     pub voltage_model: VoltageDynamics,
@@ -73,12 +76,14 @@ impl Robot {
             gain: spec.driver.gain,
             max_voltage: spec.driver.max_voltage,
         };
+        let sensors = Sensors::new(&spec.sensors);
         Robot {
             spec,
             motor,
             driver,
             model,
             voltage_model,
+            sensors,
         }
     }
 

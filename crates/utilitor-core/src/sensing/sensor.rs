@@ -1,0 +1,342 @@
+//! A robot's `sensors:` list: reading it (each item by its `type`), and the [`Sensors`] built from
+//! it with their [`Reading`]s.
+//!
+//! | type | keys | reading |
+//! |---|---|---|
+//! | `sonar` | see [`SonarSpec`]; `model` supplies defaults | range, m (REP 117) |
+//! | `sonar_array` | `array`, optional `radius`, and any sonar key for all of them | one range per sonar `NAME_i` |
+//! | `odometry` | `slip` | pose and speeds |
+//! | `bumper` | `margin` | contact flag |
+//! | `camera` | `x`, `y`, `yaw`, `field_of_view`, `max_range` | beacons in view |
+
+use super::bumper::BumperSpec;
+use super::camera::{Blob, CameraSpec};
+use super::odometry::{OdometryReading, OdometrySpec};
+use super::rng::Stream;
+use super::sonar::{Sonar, SonarSpec};
+use super::{sonar_array, sonar_model, Scene};
+use crate::math::Pose;
+use crate::scenario::{did_you_mean, Document, FieldPath, Issue, LoadError, Mark, Node, Value};
+
+/// The sensor types, as written in `type:`.
+pub const TYPES: [&str; 5] = ["sonar", "sonar_array", "odometry", "bumper", "camera"];
+
+/// One sensor as written (arrays already expanded into sonars).
+#[derive(Debug, Clone, PartialEq)]
+pub enum SensorSpec {
+    /// An ultrasonic range sensor.
+    Sonar(SonarSpec),
+    /// Wheel odometry.
+    Odometry(OdometrySpec),
+    /// A contact flag.
+    Bumper(BumperSpec),
+    /// A colour-blob camera.
+    Camera(CameraSpec),
+}
+
+impl SensorSpec {
+    /// The reading's name.
+    pub fn name(&self) -> &str {
+        match self {
+            SensorSpec::Sonar(s) => &s.name,
+            SensorSpec::Odometry(s) => &s.name,
+            SensorSpec::Bumper(s) => &s.name,
+            SensorSpec::Camera(s) => &s.name,
+        }
+    }
+}
+
+fn scalar(text: impl Into<String>, mark: Mark) -> Node {
+    Node::new(
+        Value::Scalar {
+            text: text.into(),
+            plain: true,
+        },
+        mark,
+    )
+}
+
+fn issues_of(e: LoadError) -> Vec<Issue> {
+    match e {
+        LoadError::Invalid { issues, .. } => issues,
+        other => vec![Issue::at(FieldPath::root(), other.to_string())],
+    }
+}
+
+/// Lays the defaults of the item's `model` under it.
+fn with_model(item: &Node, path: &FieldPath) -> Result<Node, Issue> {
+    let Some(model) = item.get("model") else {
+        return Ok(item.clone());
+    };
+    let key = model.as_str().unwrap_or_default();
+    let Some(m) = sonar_model::find(key) else {
+        let keys = sonar_model::SONAR_MODELS.map(|m| m.key);
+        let hint = did_you_mean(key, keys)
+            .map(|k| format!(" (did you mean '{k}'?)"))
+            .unwrap_or_default();
+        return Err(Issue {
+            path: path.key("model"),
+            mark: Some(model.mark),
+            message: format!("unknown sonar model '{key}'{hint}; models: {}", keys.join(", ")),
+        });
+    };
+    let defaults = Node::parse(m.defaults).expect("built-in sonar models are valid YAML (tested)");
+    Ok(defaults.merged(item.clone()))
+}
+
+fn read_sonar(doc: &Document, item: &Node, path: &FieldPath) -> Result<SonarSpec, Vec<Issue>> {
+    let node = with_model(item, path).map_err(|i| vec![i])?;
+    doc.read(&node, path).map_err(issues_of)
+}
+
+/// The sonars of a `sonar_array` item, each a sonar item with its mount filled in.
+fn read_array(doc: &Document, item: &Node, path: &FieldPath, body_radius: f64) -> Result<Vec<SonarSpec>, Vec<Issue>> {
+    let Value::Map(entries) = &item.value else {
+        unreachable!("items are mappings")
+    };
+    let fail = |key: &str, message: String| {
+        let mark = item.get(key).map(|n| n.mark).unwrap_or(item.mark);
+        vec![Issue {
+            path: path.key(key),
+            mark: Some(mark),
+            message,
+        }]
+    };
+    let Some(array) = item.get("array").and_then(Node::as_str) else {
+        return Err(fail(
+            "array",
+            format!(
+                "a sonar_array needs `array:`, one of {}",
+                sonar_array::ARRAYS.join(", ")
+            ),
+        ));
+    };
+    let radius = match item.get("radius") {
+        None => body_radius,
+        Some(n) => match n.as_str().and_then(|s| s.parse::<f64>().ok()) {
+            Some(r) if r.is_finite() && r >= 0.0 => r,
+            _ => return Err(fail("radius", "must be a distance ≥ 0 m".into())),
+        },
+    };
+    let mounts = sonar_array::layout(array, radius).map_err(|m| fail("array", m))?;
+    let name = item.get("name").and_then(Node::as_str).unwrap_or("sonar").to_owned();
+    let keep: Vec<(Node, Node)> = entries
+        .iter()
+        .filter(|(k, _)| {
+            !matches!(
+                k.as_str(),
+                Some("type" | "array" | "radius" | "name" | "x" | "y" | "yaw")
+            )
+        })
+        .cloned()
+        .collect();
+    let has_group = item.get("group").is_some();
+    let mut sonars = Vec::new();
+    let mut issues = Vec::new();
+    for (i, (x, y, yaw, group)) in mounts.into_iter().enumerate() {
+        let mark = item.mark;
+        let mut e = keep.clone();
+        for (k, v) in [
+            ("name", format!("{name}_{i}")),
+            ("type", "sonar".into()),
+            ("x", x.to_string()),
+            ("y", y.to_string()),
+            ("yaw", yaw.to_string()),
+        ] {
+            e.push((scalar(k, mark), scalar(v, mark)));
+        }
+        if !has_group {
+            e.push((scalar("group", mark), scalar(group.to_string(), mark)));
+        }
+        if array == "pioneer-p3dx-16" && item.get("model").is_none() {
+            e.push((scalar("model", mark), scalar("polaroid-6500", mark)));
+        }
+        match read_sonar(doc, &Node::new(Value::Map(e), mark), path) {
+            Ok(s) => sonars.push(s),
+            Err(mut found) => {
+                issues.append(&mut found);
+                break; // the same keys fail for every sonar of the array: say it once
+            }
+        }
+    }
+    if issues.is_empty() {
+        Ok(sonars)
+    } else {
+        Err(issues)
+    }
+}
+
+/// Reads a `sensors:` list at `path` of `doc` (`None`: no sensors). Sonar arrays are mounted at
+/// `body_radius` unless they give `radius`.
+pub fn read_sensors(
+    doc: &Document,
+    node: Option<&Node>,
+    path: &FieldPath,
+    body_radius: f64,
+) -> Result<Vec<SensorSpec>, LoadError> {
+    let items = match node.map(|n| &n.value) {
+        None | Some(Value::Null) => return Ok(vec![]),
+        Some(Value::Seq(items)) => items,
+        Some(_) => return Err(doc.invalid(vec![Issue::at(path.clone(), "expected a list of sensors")])),
+    };
+    let mut specs = Vec::new();
+    let mut issues = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        let p = path.index(i);
+        let kind = match (&item.value, item.get("type").and_then(Node::as_str)) {
+            (Value::Map(_), Some(kind)) => kind,
+            (Value::Map(_), None) => {
+                issues.push(Issue {
+                    path: p,
+                    mark: Some(item.mark),
+                    message: format!("a sensor needs `type:`, one of {}", TYPES.join(", ")),
+                });
+                continue;
+            }
+            _ => {
+                issues.push(Issue {
+                    path: p,
+                    mark: Some(item.mark),
+                    message: "expected a mapping of sensor keys".into(),
+                });
+                continue;
+            }
+        };
+        let read = match kind {
+            "sonar" => read_sonar(doc, item, &p).map(|s| vec![SensorSpec::Sonar(s)]),
+            "sonar_array" => {
+                read_array(doc, item, &p, body_radius).map(|v| v.into_iter().map(SensorSpec::Sonar).collect())
+            }
+            "odometry" => doc
+                .read(item, &p)
+                .map(|s| vec![SensorSpec::Odometry(s)])
+                .map_err(issues_of),
+            "bumper" => doc
+                .read(item, &p)
+                .map(|s| vec![SensorSpec::Bumper(s)])
+                .map_err(issues_of),
+            "camera" => doc
+                .read(item, &p)
+                .map(|s| vec![SensorSpec::Camera(s)])
+                .map_err(issues_of),
+            other => {
+                let hint = did_you_mean(other, TYPES)
+                    .map(|k| format!(" (did you mean '{k}'?)"))
+                    .unwrap_or_default();
+                let mark = item.get("type").map(|n| n.mark);
+                Err(vec![Issue {
+                    path: p.key("type"),
+                    mark,
+                    message: format!("unknown sensor type '{other}'{hint}; types: {}", TYPES.join(", ")),
+                }])
+            }
+        };
+        match read {
+            Ok(mut s) => specs.append(&mut s),
+            Err(mut found) => issues.append(&mut found),
+        }
+    }
+    for (k, s) in specs.iter().enumerate() {
+        if specs[..k].iter().any(|o| o.name() == s.name()) {
+            issues.push(Issue::at(
+                path.clone(),
+                format!("two sensors are named '{}': names must be unique", s.name()),
+            ));
+        }
+    }
+    if issues.is_empty() {
+        Ok(specs)
+    } else {
+        Err(doc.invalid(issues))
+    }
+}
+
+/// A sensor ready to read.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Sensor {
+    /// An ultrasonic range sensor.
+    Sonar(Sonar),
+    /// Wheel odometry.
+    Odometry(OdometrySpec),
+    /// A contact flag.
+    Bumper(BumperSpec),
+    /// A colour-blob camera.
+    Camera(CameraSpec),
+}
+
+/// What a sensor reports.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Reading {
+    /// A range, m, REP 117 (`+inf`: no echo, `-inf`: too close).
+    Range(f64),
+    /// Odometry.
+    Odometry(OdometryReading),
+    /// Pressed or not.
+    Contact(bool),
+    /// Beacons in view, nearest first.
+    Blobs(Vec<Blob>),
+}
+
+/// All the sensors of one robot, in file order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Sensors {
+    /// The sensors; a sensor's index is its device number for random streams.
+    pub list: Vec<Sensor>,
+}
+
+impl Sensors {
+    /// Builds the sensors; the sonars' firing groups are counted over the whole robot.
+    pub fn new(specs: &[SensorSpec]) -> Self {
+        let groups = specs
+            .iter()
+            .filter_map(|s| match s {
+                SensorSpec::Sonar(s) => Some(s.group + 1),
+                _ => None,
+            })
+            .max()
+            .unwrap_or(1);
+        let list = specs
+            .iter()
+            .cloned()
+            .map(|s| match s {
+                SensorSpec::Sonar(s) => Sensor::Sonar(Sonar::new(s, groups)),
+                SensorSpec::Odometry(s) => Sensor::Odometry(s),
+                SensorSpec::Bumper(s) => Sensor::Bumper(s),
+                SensorSpec::Camera(s) => Sensor::Camera(s),
+            })
+            .collect();
+        Sensors { list }
+    }
+
+    /// Every reading the sensors would give now, with the robot's `base_link` at `base` and its
+    /// body of `radius`: each sonar pings as if it fired at `scene.t` (its noise is that of its
+    /// latest firing), and odometry reports the true pose at rest.
+    pub fn probe(&self, scene: &Scene<'_>, base: Pose, radius: f64, seed: u64, robot: u64) -> Vec<(String, Reading)> {
+        self.list
+            .iter()
+            .enumerate()
+            .map(|(k, s)| match s {
+                Sensor::Sonar(sonar) => {
+                    let counter = sonar.firing(scene.t).unwrap_or(0);
+                    (
+                        sonar.spec.name.clone(),
+                        Reading::Range(sonar.measure(scene, base, Stream::new(seed, robot, k as u64), counter)),
+                    )
+                }
+                Sensor::Odometry(o) => (
+                    o.name.clone(),
+                    Reading::Odometry(OdometryReading {
+                        pose: base,
+                        u: 0.0,
+                        omega: 0.0,
+                    }),
+                ),
+                Sensor::Bumper(b) => (
+                    b.name.clone(),
+                    Reading::Contact(b.pressed(scene, base.position, radius)),
+                ),
+                Sensor::Camera(c) => (c.name.clone(), Reading::Blobs(c.see(scene, base))),
+            })
+            .collect()
+    }
+}
