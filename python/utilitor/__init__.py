@@ -16,6 +16,7 @@ from utilitor._core import __version__
 from utilitor.drive import CSV_COLUMNS, DEMO_DURATION, Trajectory, demo_schedule, drive
 from utilitor.errors import LoadError, MissingFileError, RunError, UtilitorError
 from utilitor.robot import Preset, Robot, presets
+from utilitor.world import World
 
 __all__ = [
     "CSV_COLUMNS",
@@ -27,6 +28,7 @@ __all__ = [
     "RunError",
     "Trajectory",
     "UtilitorError",
+    "World",
     "__version__",
     "demo_schedule",
     "drive",

@@ -11,10 +11,13 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import numpy as np
+
 from utilitor import __version__
 from utilitor.drive import DEMO_DURATION, demo_schedule, drive
 from utilitor.errors import UtilitorError
 from utilitor.robot import Robot, presets
+from utilitor.world import World
 
 
 def _positive_float(text: str) -> float:
@@ -27,17 +30,64 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _pose(text: str) -> tuple[float, float, float]:
+    try:
+        x, y, phi = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected x,y,phi (metres, metres, radians), got '{text}'") from None
+    if not all(np.isfinite((x, y, phi))):
+        raise argparse.ArgumentTypeError(f"expected finite numbers, got '{text}'")
+    return x, y, phi
+
+
+def _robot(args: argparse.Namespace) -> Robot | None:
+    if getattr(args, "robot", None):
+        return Robot.from_yaml(args.robot)
+    if getattr(args, "preset", None):
+        return Robot.preset(args.preset)
+    return None
+
+
+def _cmd_view_world(args: argparse.Namespace) -> int:
+    from utilitor import plot
+
+    world = World.load(args.world)
+    robot = _robot(args)
+    out = Path(args.out)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        plot.world_picture(world, out, robot=robot, pose=args.pose, t=args.t)
+    except OSError as e:
+        raise UtilitorError(f"error: {out}: cannot write the picture: {e.strerror or e}") from None
+    if robot is not None and not args.quiet:
+        for name, value in robot.sense(world, args.pose, args.t).items():
+            print(f"{name}: {value}")
+    if not args.quiet:
+        print(f"wrote {out}")
+    return 0
+
+
 def _cmd_drive(args: argparse.Namespace) -> int:
     from utilitor import plot
 
-    robot = Robot.from_yaml(args.robot) if args.robot else Robot.preset(args.preset)
+    robot = _robot(args)
+    assert robot is not None  # argparse requires --robot or --preset
+    world = World.load(args.world) if args.world else None
     if args.demo:
         schedule: object = demo_schedule(robot)
         duration = args.duration or DEMO_DURATION
     else:
         schedule = args.schedule
         duration = args.duration
-    traj = drive(robot, schedule, duration, dt=args.dt, control_period=args.control_period)  # type: ignore[arg-type]
+    traj = drive(
+        robot,
+        schedule,
+        duration,
+        dt=args.dt,
+        control_period=args.control_period,  # type: ignore[arg-type]
+        world=world,
+        pose=args.pose,
+    )
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -58,6 +108,11 @@ def _cmd_drive(args: argparse.Namespace) -> int:
             f"{robot.name}: {len(traj)} rows over {traj.t[-1]:g} s, path {traj.distance():.2f} m, "
             f"final pose x = {x:.3f} m, y = {y:.3f} m, phi = {phi:.3f} rad"
         )
+        if world is not None:
+            print(
+                f"collisions: {len(traj.collisions)}"
+                + (f" at t = {', '.join(f'{c:g}' for c in traj.collisions)} s" if traj.collisions else "")
+            )
         for p in written:
             print(f"wrote {p}")
     return 0
@@ -138,19 +193,56 @@ def _parser() -> argparse.ArgumentParser:
         metavar="S",
         help="zero-order hold of the voltages (0.05)",
     )
+    d.add_argument(
+        "--world", metavar="FILE", help="a world file or ROS map YAML to drive in (builtin:turtlebot3_world)"
+    )
+    d.add_argument(
+        "--pose",
+        type=_pose,
+        default=(0.0, 0.0, 0.0),
+        metavar="X,Y,PHI",
+        help="start pose of the centre of mass G (m, m, rad; default 0,0,0)",
+    )
     d.add_argument("--quiet", action="store_true", help="print nothing on success")
-    d.set_defaults(run=_cmd_drive, needs_duration=True)
+    d.set_defaults(run=_cmd_drive)
+
+    v = sub.add_parser(
+        "view-world",
+        help="draw a world, and a robot's sonar cones in it",
+        description="Draw a world file or ROS map (map cells, shapes, moving obstacles and their paths, beacons); "
+        "with a robot, draw its body and each sonar cone with its rays and reading, and print every reading.",
+    )
+    v.add_argument("world", metavar="WORLD", help="world file, ROS map YAML, or builtin:turtlebot3_world")
+    v.add_argument("--out", required=True, metavar="PNG", help="picture to write (PNG or SVG)")
+    rob = v.add_mutually_exclusive_group()
+    rob.add_argument("--robot", metavar="FILE", help="robot file with sensors")
+    rob.add_argument("--preset", metavar="NAME", help="built-in robot")
+    v.add_argument("--pose", type=_pose, default=(0.0, 0.0, 0.0), metavar="X,Y,PHI", help="pose of G (default 0,0,0)")
+    v.add_argument("--t", type=float, default=0.0, metavar="S", help="time: where moving obstacles are (default 0)")
+    v.add_argument("--quiet", action="store_true", help="print nothing on success")
+    v.set_defaults(run=_cmd_view_world)
 
     p = sub.add_parser("presets", help="list the built-in robots with their derived constants")
     p.add_argument("name", nargs="?", help="print this preset's robot file")
-    p.set_defaults(run=_cmd_presets, needs_duration=False)
+    p.set_defaults(run=_cmd_presets)
     return parser
+
+
+def _join_negative_values(argv: list[str]) -> list[str]:
+    """``--pose -2,1,0`` as ``--pose=-2,1,0``: argparse would take ``-2,1,0`` for an option."""
+    out: list[str] = []
+    for arg in argv:
+        if out and out[-1] in ("--pose",) and arg.startswith("-") and (arg[1:2].isdigit() or arg[1:2] == "."):
+            out[-1] = f"{out[-1]}={arg}"
+        else:
+            out.append(arg)
+    return out
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the CLI; returns the exit status (0, or 2 for any error of the user's)."""
     parser = _parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_negative_values(list(sys.argv[1:] if argv is None else argv)))
     if args.command == "drive" and not args.demo and args.duration is None:
         parser.error("drive: --duration is required with --schedule")
     run: Callable[[argparse.Namespace], int] = args.run

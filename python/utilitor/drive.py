@@ -18,6 +18,7 @@ import numpy as np
 from utilitor import _core
 from utilitor.errors import LoadError
 from utilitor.robot import Robot
+from utilitor.world import World
 
 COLUMNS, _CSV_COUNT = _core.trajectory_columns()
 #: The columns of ``trajectory.csv``, in order.
@@ -54,7 +55,8 @@ class Trajectory:
     Columns (SI units): ``t``; ``x``, ``y`` of the centre of mass G; ``phi`` (not wrapped);
     ``u``, ``omega``; ``e_right``, ``e_left`` (the voltages applied from that instant on);
     ``omega_right``, ``omega_left`` (wheel speeds); ``i_right``, ``i_left`` (motor currents);
-    ``power_right``, ``power_left`` (E·i); ``axle_x``, ``axle_y`` (the axle centre B).
+    ``power_right``, ``power_left`` (E·i); ``axle_x``, ``axle_y`` (the axle centre B);
+    ``contact`` (1 while the body touches an obstacle).
     Read them as ``traj["x"]`` or ``traj.x``.
     """
 
@@ -63,10 +65,16 @@ class Trajectory:
         columns: dict[str, np.ndarray],
         robot: Robot,
         schedule: list[tuple[float, float, float]],
+        collisions: list[float] | None = None,
+        world: World | None = None,
     ):
         self._columns = columns
         self.robot = robot
         self.schedule = schedule
+        #: Times at which the body came into contact with an obstacle, s.
+        self.collisions: list[float] = collisions or []
+        #: The world driven in, if any.
+        self.world = world
 
     @property
     def columns(self) -> list[str]:
@@ -120,8 +128,11 @@ def drive(
     duration: float,
     dt: float = 0.001,
     control_period: float = 0.05,
+    world: World | None = None,
+    pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
 ) -> Trajectory:
-    """Drives ``robot`` from rest at the origin under ``schedule`` for ``duration`` seconds.
+    """Drives ``robot`` from rest, G at ``pose`` = (x, y, φ), under ``schedule`` for ``duration``
+    seconds; in ``world`` the body stops at obstacles and each contact is in ``.collisions``.
 
     ``schedule`` is a CSV file (header ``t,e_right,e_left``) or rows ``(t, e_right, e_left)``.
     Raises :class:`utilitor.errors.LoadError` for a bad schedule and
@@ -133,5 +144,15 @@ def drive(
     (21, 1.0)
     """
     rows, name = _rows(schedule)
-    columns = _core.drive(robot._core, rows, float(duration), float(dt), float(control_period), name)
-    return Trajectory(dict(columns), robot, rows)
+    x, y, phi = (float(v) for v in pose)
+    columns, collisions = _core.drive(
+        robot._core,
+        rows,
+        float(duration),
+        float(dt),
+        float(control_period),
+        name,
+        world._core if world is not None else None,
+        (x, y, phi),
+    )
+    return Trajectory(dict(columns), robot, rows, collisions, world)

@@ -4,6 +4,8 @@
   end marked, heading arrows, the path coloured by schedule segment, the robot's body drawn
   at the start and at the end.
 - :func:`drive_signals` — voltages, speeds and currents against time (Fig. 3b).
+- :func:`world_picture` — a world (map cells, shapes, moving obstacles and their paths,
+  beacons) and, when a robot is given, its body and every sonar cone with its rays and reading.
 """
 
 from __future__ import annotations
@@ -17,9 +19,12 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.patches import Circle
+from matplotlib.patches import Circle, Polygon, Wedge
+from matplotlib.transforms import Affine2D
 
 from utilitor.drive import Trajectory
+from utilitor.robot import Robot
+from utilitor.world import World
 
 _SEGMENT_COLOURS = plt.get_cmap("tab10").colors
 
@@ -51,11 +56,173 @@ def motion(e_right: float, e_left: float) -> str:
     return "curve"
 
 
+_OBSTACLE = {"facecolor": "0.55", "edgecolor": "0.2", "lw": 0.8}
+
+
+def _shape(ax, shape: dict, **style) -> None:
+    if shape["kind"] == "circle":
+        ax.add_patch(Circle(shape["center"], shape["radius"], **style))
+    elif shape["kind"] == "polygon":
+        ax.add_patch(Polygon(shape["points"], closed=True, **style))
+    else:
+        (x0, y0), (x1, y1) = shape["points"]
+        ax.plot([x0, x1], [y0, y1], color=style.get("edgecolor", "k"), lw=2)
+
+
+def draw_world(ax, world: World, t: float = 0.0) -> None:
+    """Draws ``world`` at time ``t`` on matplotlib axes ``ax``."""
+    d = world.drawing(t)
+    x0, y0, x1, y1 = d["extent"]
+    known: list[np.ndarray] = []
+    for m in d["maps"]:
+        data = m["data"]
+        shade = np.where(data == 0, 255, np.where(data == 100, 0, np.where(data < 0, 205, 255 - 2.55 * data)))
+        h, w = data.shape
+        res = m["resolution"]
+        ox, oy, yaw = m["origin"]
+        place = Affine2D().rotate(yaw).translate(ox, oy)
+        ax.imshow(
+            shade,
+            cmap="gray",
+            vmin=0,
+            vmax=255,
+            origin="lower",
+            interpolation="nearest",
+            extent=(0, w * res, 0, h * res),
+            transform=place + ax.transData,
+        )
+        rows, cols = np.nonzero(data >= 0)
+        if len(rows):
+            corners = [
+                (cols.min(), rows.min()),
+                (cols.max() + 1, rows.min()),
+                (cols.max() + 1, rows.max() + 1),
+                (cols.min(), rows.max() + 1),
+            ]
+            known.append(place.transform(np.array(corners, dtype=float) * res))
+    for shape in d["shapes"]:
+        _shape(ax, shape, **_OBSTACLE)
+    for m in d["moving"]:
+        px, py = zip(*m["path"], strict=True)
+        if m["loop"] and len(px) > 2:
+            px, py = (*px, px[0]), (*py, py[0])
+        ax.plot(px, py, ls="--", lw=1, color="tab:orange", marker=".", zorder=2)
+        _shape(ax, m, facecolor="tab:orange", edgecolor="0.2", alpha=0.8, lw=0.8, zorder=3)
+    for b in d["beacons"]:
+        ax.add_patch(Circle(b["center"], b["radius"], facecolor=b["color"], edgecolor="k", zorder=4))
+    if known and not (d["shapes"] or d["moving"] or d["beacons"]):
+        # A bare map: frame the cells that are known, not the unknown margin around them.
+        pts = np.vstack(known)
+        (x0, y0), (x1, y1) = pts.min(axis=0), pts.max(axis=0)
+    pad = 0.05 * max(x1 - x0, y1 - y0, 1.0)
+    ax.set_xlim(x0 - pad, x1 + pad)
+    ax.set_ylim(y0 - pad, y1 + pad)
+
+
+def draw_robot(ax, robot: Robot, world: World, pose: tuple[float, float, float], t: float = 0.0) -> None:
+    """Draws ``robot`` with G at ``pose``: its body, heading, and each sonar's cone, rays and reading."""
+    x, y, phi = pose
+    b = float(robot.spec["com_offset"])
+    bx, by = x - b * np.cos(phi), y - b * np.sin(phi)
+    radius = float(robot.spec["body_radius"])
+    ax.add_patch(Circle((bx, by), radius, facecolor="tab:blue", alpha=0.25, edgecolor="tab:blue", lw=1.5, zorder=5))
+    ax.annotate(
+        "",
+        xy=(bx + radius * np.cos(phi), by + radius * np.sin(phi)),
+        xytext=(bx, by),
+        arrowprops={"arrowstyle": "->", "color": "tab:blue", "lw": 2},
+        zorder=6,
+    )
+    readings = robot.sense(world, pose, t)
+    for s in robot.sensors:
+        if s["type"] != "sonar":
+            continue
+        rays = robot.sonar_rays(world, pose, t)[s["name"]]
+        x0, y0 = rays[0][0], rays[0][1]
+        axis = phi + s["yaw"]
+        reading = readings[s["name"]]
+        hits = [r[3] for r in rays if np.isfinite(r[3])]
+        reach = reading if np.isfinite(reading) else max(hits, default=s["max_range"])
+        half = np.degrees(s["field_of_view"] / 2)
+        ax.add_patch(
+            Wedge(
+                (x0, y0),
+                max(reach, 1e-3),
+                np.degrees(axis) - half,
+                np.degrees(axis) + half,
+                facecolor="gold" if np.isfinite(reading) else "0.9",
+                alpha=0.35,
+                edgecolor="goldenrod",
+                lw=0.6,
+                zorder=4,
+            )
+        )
+        for rx, ry, yaw, dist, echoes in rays:
+            end = dist if np.isfinite(dist) else s["max_range"]
+            style = (
+                {"color": "tab:green", "lw": 0.9}
+                if echoes
+                else ({"color": "tab:red", "lw": 0.7, "ls": "--"} if np.isfinite(dist) else {"color": "0.6", "lw": 0.4})
+            )
+            ax.plot([rx, rx + end * np.cos(yaw)], [ry, ry + end * np.sin(yaw)], zorder=5, **style)
+        label = f"{reading:.2f} m" if np.isfinite(reading) else ("+inf" if reading > 0 else "-inf")
+        lx, ly = x0 + reach * np.cos(axis), y0 + reach * np.sin(axis)
+        ax.annotate(
+            f"{s['name']}: {label}",
+            (lx, ly),
+            fontsize=6,
+            color="0.15",
+            zorder=7,
+            xytext=(2, 2),
+            textcoords="offset points",
+        )
+
+
+def world_picture(
+    world: World,
+    path: str | os.PathLike[str],
+    robot: Robot | None = None,
+    pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    t: float = 0.0,
+    title: str | None = None,
+) -> Path:
+    """Draws ``world`` (and ``robot`` at ``pose`` with its sonar cones) and writes it to ``path``."""
+    fig, ax = plt.subplots(figsize=(8, 8), layout="constrained")
+    draw_world(ax, world, t)
+    if robot is not None:
+        draw_robot(ax, robot, world, pose, t)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, alpha=0.2)
+    ax.set_title(title or "world" + (f" with {robot.name} at ({pose[0]:g}, {pose[1]:g}, {pose[2]:g})" if robot else ""))
+    path = Path(path)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
 def trajectory(traj: Trajectory, path: str | os.PathLike[str], title: str | None = None) -> Path:
-    """Draws the path of G in the XY plane and writes it to ``path`` (PNG or SVG)."""
+    """Draws the path of G in the XY plane (over the world, if the drive had one) and writes it
+    to ``path`` (PNG or SVG)."""
     x, y, phi = traj["x"], traj["y"], traj["phi"]
     radius = float(traj.robot.spec["body_radius"])
     fig, ax = plt.subplots(figsize=(7.5, 6.5), layout="constrained")
+    if traj.world is not None:
+        draw_world(ax, traj.world)
+    for k, tc in enumerate(traj.collisions):
+        i = int(np.searchsorted(traj["t"], tc))
+        i = min(i, len(traj) - 1)
+        ax.plot(
+            traj["axle_x"][i],
+            traj["axle_y"][i],
+            "x",
+            color="tab:red",
+            ms=12,
+            mew=3,
+            zorder=6,
+            label="collision" if k == 0 else None,
+        )
     colours = iter(_SEGMENT_COLOURS)
     braking_labelled = False
     for s, e, label in _segments(traj):
@@ -91,7 +258,11 @@ def trajectory(traj: Trajectory, path: str | os.PathLike[str], title: str | None
     for k, colour, name in ((0, "tab:green", "start"), (len(traj) - 1, "tab:red", "end")):
         ax.add_patch(Circle((x[k], y[k]), radius, fill=False, ec=colour, lw=1.5, ls="--"))
         ax.plot(x[k], y[k], "o" if name == "start" else "s", color=colour, ms=9, label=name, zorder=4)
-    ax.set_aspect("equal", adjustable="datalim")
+    if traj.world is not None:
+        pad = 2 * radius
+        ax.set_xlim(min(x.min(), ax.get_xlim()[0]) - pad, max(x.max(), ax.get_xlim()[1]) + pad)
+        ax.set_ylim(min(y.min(), ax.get_ylim()[0]) - pad, max(y.max(), ax.get_ylim()[1]) + pad)
+    ax.set_aspect("equal", adjustable="box" if traj.world is not None else "datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
@@ -133,4 +304,4 @@ def drive_signals(traj: Trajectory, path: str | os.PathLike[str], title: str | N
     return path
 
 
-__all__ = ["drive_signals", "trajectory"]
+__all__ = ["draw_robot", "draw_world", "drive_signals", "trajectory", "world_picture"]

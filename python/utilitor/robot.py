@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from utilitor import _core
+from utilitor.world import World
 
 
 @dataclass(frozen=True)
@@ -67,6 +68,28 @@ class Robot:
     def spec(self) -> dict[str, Any]:
         """Every parameter of the robot file, defaults filled in."""
         return self._core.spec()
+
+    @property
+    def sensors(self) -> list[dict[str, Any]]:
+        """Each sensor's settings (arrays expanded), in file order."""
+        return list(self.spec["sensors"])
+
+    def sense(
+        self, world: World, pose: tuple[float, float, float] = (0.0, 0.0, 0.0), t: float = 0.0, seed: int = 0
+    ) -> dict[str, Any]:
+        """Every sensor's reading with the centre of mass G at ``pose`` = (x, y, φ) in ``world`` at
+        time ``t``, without running a simulation: a sonar gives metres (REP 117: ``inf`` no echo,
+        ``-inf`` closer than ``min_range``), a bumper a bool, odometry a dict, a camera a list of
+        ``{color, bearing, distance}``. Noise is seeded by ``seed``."""
+        x, y, phi = (float(v) for v in pose)
+        return self._core.sense(world._core, (x, y, phi), float(t), int(seed))
+
+    def sonar_rays(
+        self, world: World, pose: tuple[float, float, float] = (0.0, 0.0, 0.0), t: float = 0.0
+    ) -> dict[str, list[tuple[float, float, float, float, bool]]]:
+        """Each sonar's rays: ``(x0, y0, yaw, distance, echoes)``, for drawing cones."""
+        x, y, phi = (float(v) for v in pose)
+        return self._core.sonar_rays(world._core, (x, y, phi), float(t))
 
     @property
     def max_voltage(self) -> float:

@@ -20,7 +20,15 @@ fn schedule(rows: &[(f64, f64, f64)]) -> Schedule {
 }
 
 fn run(robot: &Robot, rows: &[(f64, f64, f64)], duration: f64, timing: Timing) -> Trajectory {
-    drive(robot, &schedule(rows), duration, timing, Integrator::Rk4).unwrap()
+    drive(
+        robot,
+        &schedule(rows),
+        duration,
+        timing,
+        Integrator::Rk4,
+        Default::default(),
+    )
+    .unwrap()
 }
 
 fn col<'a>(t: &'a Trajectory, name: &str) -> &'a [f64] {

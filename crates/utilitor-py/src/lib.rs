@@ -6,10 +6,12 @@ use pyo3::prelude::*;
 mod drive;
 mod errors;
 mod robot;
+mod world;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
+    m.add_class::<world::PyWorld>()?;
     m.add_function(wrap_pyfunction!(robot::presets, m)?)?;
     m.add_function(wrap_pyfunction!(drive::drive, m)?)?;
     m.add_function(wrap_pyfunction!(drive::read_schedule, m)?)?;

@@ -151,6 +151,17 @@ impl Validate for NoiseSpec {
     }
 }
 
+/// One ray of a ping.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RayTrace {
+    /// The ray, in the world.
+    pub ray: Ray,
+    /// Distance to the first surface within `max_range`, m.
+    pub distance: Option<f64>,
+    /// Whether that surface sends an echo back.
+    pub echoes: bool,
+}
+
 /// A sonar ready to measure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sonar {
@@ -206,21 +217,34 @@ impl Sonar {
         (f64::from(self.spec.group) + n as f64 * f64::from(self.groups)) / self.spec.update_rate
     }
 
+    /// Each ray of the cone from `base` (the pose of `base_link`): where it goes, what it hits
+    /// within `max_range`, and whether that surface echoes (incidence ≤ `critical_angle`).
+    pub fn trace(&self, scene: &Scene<'_>, base: Pose) -> Vec<RayTrace> {
+        let pose = base.compose(self.mount);
+        self.ray_angles
+            .iter()
+            .map(|a| {
+                let ray = Ray::new(pose.position.x, pose.position.y, pose.yaw + a);
+                let hit = scene.world.raycast(&ray, self.spec.max_range, scene.t, scene.others);
+                RayTrace {
+                    ray,
+                    distance: hit.map(|h| h.distance),
+                    echoes: hit.is_some_and(|h| h.distance == 0.0 || h.incidence(&ray) <= self.spec.critical_angle),
+                }
+            })
+            .collect()
+    }
+
     /// Pings once from `base` (the pose of `base_link`): the nearest accepted echo, then noise and
     /// dropout drawn as draw `counter` of `stream`. REP 117 values.
     pub fn measure(&self, scene: &Scene<'_>, base: Pose, stream: Stream, counter: u64) -> f64 {
-        let pose = base.compose(self.mount);
         let s = &self.spec;
-        let mut nearest = f64::INFINITY;
-        for a in &self.ray_angles {
-            let ray = Ray::new(pose.position.x, pose.position.y, pose.yaw + a);
-            if let Some(hit) = scene.world.raycast(&ray, s.max_range, scene.t, scene.others) {
-                let echoes = hit.distance == 0.0 || hit.incidence(&ray) <= s.critical_angle;
-                if echoes && hit.distance < nearest {
-                    nearest = hit.distance;
-                }
-            }
-        }
+        let nearest = self
+            .trace(scene, base)
+            .iter()
+            .filter(|r| r.echoes)
+            .filter_map(|r| r.distance)
+            .fold(f64::INFINITY, f64::min);
         if !nearest.is_finite() || (s.dropout > 0.0 && stream.uniform(counter, 0) < s.dropout) {
             return f64::INFINITY;
         }

@@ -1,17 +1,30 @@
 //! Open-loop driving: a robot under a voltage schedule, the run behind `utilitor drive`.
 
+use super::collision::{axle_center, resolve, touches, RELEASE};
 use super::error::RunError;
 use super::timing::Timing;
 use super::trajectory::Trajectory;
+use crate::math::Pose;
 use crate::robot::{Integrator, Robot, State, Voltages};
 use crate::scenario::Schedule;
+use crate::world::World;
 
-/// Runs `robot` from rest at the origin (x = y = φ = 0) for `duration` seconds under `schedule`.
+/// Where a drive happens: the start pose of G and, optionally, a world to collide with.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Setting<'a> {
+    /// Pose of the centre of mass G at t = 0 (the robot starts at rest).
+    pub start: Pose,
+    /// Obstacles; `None` drives in empty space.
+    pub world: Option<&'a World>,
+}
+
+/// Runs `robot` from rest at `setting.start` for `duration` seconds under `schedule`.
 ///
 /// At each control instant t_k the schedule is sampled, passed through the driver (gain, then
 /// saturation) and held until t_k+1 while the dynamics are integrated with `integrator` in steps
 /// of at most `timing.dt`. One row is recorded per instant, from t = 0 to `duration` inclusive:
-/// the state at t_k, the voltages applied from t_k on, and what follows from them.
+/// the state at t_k, the voltages applied from t_k on, and what follows from them. In a world, the
+/// body stops at obstacles (see [`collision`](super::collision)) and each contact is counted.
 ///
 /// ```
 /// use utilitor_core::robot::{Integrator, Robot, RobotSpec};
@@ -19,7 +32,7 @@ use crate::scenario::Schedule;
 /// use utilitor_core::sim::{drive, Timing};
 /// let robot = Robot::new(RobotSpec::preset("ivwan").unwrap());
 /// let schedule = Schedule::from_csv("s", "t,e_right,e_left\n0,12,12\n").unwrap();
-/// let run = drive(&robot, &schedule, 1.0, Timing::default(), Integrator::Rk4).unwrap();
+/// let run = drive(&robot, &schedule, 1.0, Timing::default(), Integrator::Rk4, Default::default()).unwrap();
 /// assert_eq!(run.len(), 21);
 /// assert!(run.column("x").unwrap()[20] > 0.0);
 /// ```
@@ -29,6 +42,7 @@ pub fn drive(
     duration: f64,
     timing: Timing,
     integrator: Integrator,
+    setting: Setting<'_>,
 ) -> Result<Trajectory, RunError> {
     timing.validate()?;
     if !(duration.is_finite() && duration >= 0.0) {
@@ -39,7 +53,28 @@ pub fn drive(
     }
     let instants = timing.instants(duration);
     let mut run = Trajectory::with_capacity(instants.len());
-    let mut state = State::default();
+    let p = setting.start;
+    let mut state = State {
+        x: p.position.x,
+        y: p.position.y,
+        phi: p.yaw,
+        u: 0.0,
+        omega: 0.0,
+    };
+    let radius = robot.spec.body_radius;
+    if let Some(world) = setting.world {
+        let b = axle_center(robot, &state);
+        if touches(world, 0.0, &[], b, radius) {
+            return Err(RunError::BadSetting {
+                name: "pose",
+                message: format!(
+                    "the robot's body (radius {radius} m) at B = ({:.3}, {:.3}) overlaps an obstacle: start it in free space",
+                    b.x, b.y
+                ),
+            });
+        }
+    }
+    let mut contact = false;
     let mut steps = 0;
     for (k, &t) in instants.iter().enumerate() {
         let (e_right, e_left) = schedule.at(t);
@@ -47,12 +82,25 @@ pub fn drive(
             right: e_right,
             left: e_left,
         });
-        record(&mut run, robot, t, &state, e);
+        record(&mut run, robot, t, &state, e, contact);
         let Some(&next) = instants.get(k + 1) else { break };
         let (n, h) = timing.substeps(next - t);
         for j in 1..=n {
-            state = integrator.step(robot, &state, e, h);
+            let moved = integrator.step(robot, &state, e, h);
             steps += 1;
+            state = match setting.world {
+                None => moved,
+                Some(world) => {
+                    let now = t + j as f64 * h;
+                    let (next_state, blocked) = resolve(robot, world, now, &[], &state, moved);
+                    if blocked && !contact {
+                        run.collisions.push(now);
+                    }
+                    contact = blocked
+                        || (contact && touches(world, now, &[], axle_center(robot, &next_state), radius + RELEASE));
+                    next_state
+                }
+            };
             if let Some(variable) = state.first_non_finite() {
                 let value = state.to_array()[State::NAMES.iter().position(|v| *v == variable).unwrap_or(0)];
                 return Err(RunError::NonFinite {
@@ -68,7 +116,7 @@ pub fn drive(
     Ok(run)
 }
 
-fn record(run: &mut Trajectory, robot: &Robot, t: f64, s: &State, e: Voltages) {
+fn record(run: &mut Trajectory, robot: &Robot, t: f64, s: &State, e: Voltages, contact: bool) {
     let p = robot.sample(s, e);
     run.push([
         t,
@@ -87,5 +135,6 @@ fn record(run: &mut Trajectory, robot: &Robot, t: f64, s: &State, e: Voltages) {
         p.power.1,
         p.axle_center.0,
         p.axle_center.1,
+        f64::from(u8::from(contact)),
     ]);
 }

@@ -2,15 +2,17 @@
 //!
 //! - [`timing`]: control periods, zero-order hold and integration steps ([`Timing`]).
 //! - [`drive`]: a robot under a voltage schedule, open loop ([`drive()`](drive::drive)).
+//! - [`collision`]: the body stops at obstacles; contacts are counted.
 //! - [`trajectory`]: the recorded columns ([`Trajectory`], [`COLUMNS`]).
 //! - [`error`]: why a run stops ([`RunError`]).
 
+pub mod collision;
 pub mod drive;
 pub mod error;
 pub mod timing;
 pub mod trajectory;
 
-pub use drive::drive;
+pub use drive::{drive, Setting};
 pub use error::RunError;
 pub use timing::Timing;
 pub use trajectory::{Trajectory, COLUMNS, CSV_COLUMNS};

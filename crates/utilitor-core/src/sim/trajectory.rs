@@ -14,7 +14,8 @@
 /// | i_right, i_left | A | motor currents (E − kb·ω_w)/Ra |
 /// | power_right, power_left | W | electrical power E·i |
 /// | axle_x, axle_y | m | axle centre B |
-pub const COLUMNS: [&str; 16] = [
+/// | contact | 0/1 | whether the body is touching an obstacle |
+pub const COLUMNS: [&str; 17] = [
     "t",
     "x",
     "y",
@@ -31,6 +32,7 @@ pub const COLUMNS: [&str; 16] = [
     "power_left",
     "axle_x",
     "axle_y",
+    "contact",
 ];
 
 /// How many leading [`COLUMNS`] form `trajectory.csv`.
@@ -40,6 +42,8 @@ pub const CSV_COLUMNS: usize = 12;
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trajectory {
     columns: [Vec<f64>; COLUMNS.len()],
+    /// Times at which the body came into contact with an obstacle, s.
+    pub collisions: Vec<f64>,
 }
 
 impl Trajectory {
@@ -47,6 +51,7 @@ impl Trajectory {
     pub fn with_capacity(rows: usize) -> Self {
         Trajectory {
             columns: std::array::from_fn(|_| Vec::with_capacity(rows)),
+            collisions: Vec::new(),
         }
     }
 
@@ -76,7 +81,7 @@ impl Trajectory {
     }
 
     /// The columns with their names, moved out.
-    pub fn into_columns(self) -> impl Iterator<Item = (&'static str, Vec<f64>)> {
-        COLUMNS.into_iter().zip(self.columns)
+    pub fn into_columns(self) -> (impl Iterator<Item = (&'static str, Vec<f64>)>, Vec<f64>) {
+        (COLUMNS.into_iter().zip(self.columns), self.collisions)
     }
 }

@@ -63,8 +63,12 @@ fn v(p: [f64; 2]) -> Vec2 {
 }
 
 impl World {
-    /// Loads a world file (`world:` …) or a bare ROS map_server YAML file (`image:` …).
+    /// Loads a world file (`world:` …), a bare ROS map_server YAML file (`image:` …), or a
+    /// built-in map (`builtin:NAME`).
     pub fn load(path: &Path) -> Result<World, LoadError> {
+        if path.to_string_lossy().starts_with("builtin:") {
+            return Ok(World::from_map(map_file::load(path, true)?));
+        }
         let doc = Document::from_file(path)?;
         if doc.root.get("image").is_some() {
             return Ok(World::from_map(map_file::load(path, true)?));

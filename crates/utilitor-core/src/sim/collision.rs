@@ -1,0 +1,64 @@
+//! Contact between a robot's body and the world: the body is a disc of `body_radius` centred on
+//! the axle centre B, and it **stops** at an obstacle (it does not slide): an integration step
+//! that would bring the disc into contact moves B only as far as the contact (found by
+//! bisection to 10⁻⁶ of the step), keeps the new heading (turning about B does not move the disc)
+//! and sets the forward speed u to 0, so the wheels stall and the motor currents rise toward
+//! E/Ra. The move is checked at points no more than a quarter of the radius apart along the
+//! step, so no wall is tunnelled through whatever the speed and step.
+
+use crate::math::Vec2;
+use crate::robot::{Robot, State};
+use crate::world::World;
+
+/// Clearance that ends a contact, m: a robot counts as touching until it is this far off again,
+/// so a robot pressing on a wall is one collision, not one per step.
+pub const RELEASE: f64 = 0.01;
+
+/// The axle centre B of a robot in state `s`.
+pub fn axle_center(robot: &Robot, s: &State) -> Vec2 {
+    let b = robot.spec.com_offset;
+    Vec2::new(s.x - b * s.phi.cos(), s.y - b * s.phi.sin())
+}
+
+/// Whether a disc of `radius` at `p` touches the world at `t` or one of `others`.
+pub fn touches(world: &World, t: f64, others: &[(Vec2, f64)], p: Vec2, radius: f64) -> bool {
+    !world.is_free(p, radius, t) || others.iter().any(|&(c, r)| (c - p).norm() < r + radius)
+}
+
+/// The state after a step from `before` to `after`, and whether the body was stopped.
+pub fn resolve(
+    robot: &Robot,
+    world: &World,
+    t: f64,
+    others: &[(Vec2, f64)],
+    before: &State,
+    after: State,
+) -> (State, bool) {
+    let radius = robot.spec.body_radius;
+    let (b0, b1) = (axle_center(robot, before), axle_center(robot, &after));
+    let n = ((b1 - b0).norm() / (0.25 * radius)).ceil().max(1.0) as usize;
+    let at = |s: f64| b0 + (b1 - b0) * s;
+    let Some(k) = (1..=n).find(|&k| touches(world, t, others, at(k as f64 / n as f64), radius)) else {
+        return (after, false);
+    };
+    // The contact lies between samples k − 1 (free) and k (touching).
+    let (mut free, mut hit) = ((k - 1) as f64 / n as f64, k as f64 / n as f64);
+    while hit - free > 1e-6 {
+        let mid = 0.5 * (free + hit);
+        if touches(world, t, others, at(mid), radius) {
+            hit = mid;
+        } else {
+            free = mid;
+        }
+    }
+    let (stop, b) = (at(free), robot.spec.com_offset);
+    (
+        State {
+            x: stop.x + b * after.phi.cos(),
+            y: stop.y + b * after.phi.sin(),
+            u: 0.0,
+            ..after
+        },
+        true,
+    )
+}
