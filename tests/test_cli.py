@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 
 import numpy as np
+import pytest
 from PIL import Image
 
 
@@ -135,3 +136,83 @@ def test_bad_input_is_one_clear_line_and_status_2(cli, robot_file, tmp_path):
     blocked.write_text("")
     r = cli("drive", "--preset", "ivwan", "--demo", "--out", blocked / "sub")
     assert r.code == 2 and "cannot write the results" in r.err
+
+
+def _looks_like_a_picture(path):
+    with Image.open(path) as im:
+        assert im.format == "PNG" and im.width > 600
+        assert len(set(np.asarray(im.convert("L")).ravel().tolist())) > 20
+
+
+def test_view_world_draws_a_map_and_a_robots_cones(cli, robot_file, tmp_path):
+    r = cli("view-world", "builtin:turtlebot3_world", "--out", tmp_path / "map.png")
+    assert r.code == 0, r.err
+    _looks_like_a_picture(tmp_path / "map.png")
+    robot = robot_file(
+        "robot:\n  preset: pioneer-p3dx\n  sensors:\n    - {name: ring, type: sonar_array, array: pioneer-p3dx-16}\n"
+    )
+    r = cli(
+        "view-world",
+        "builtin:turtlebot3_world",
+        "--robot",
+        robot,
+        "--pose",
+        "-1.5,-0.5,0.3",
+        "--out",
+        tmp_path / "cones.png",
+    )
+    assert r.code == 0, r.err
+    _looks_like_a_picture(tmp_path / "cones.png")
+    readings = dict(line.split(": ") for line in r.out.splitlines() if line.startswith("ring_"))
+    assert len(readings) == 16 and all(v in ("inf", "-inf") or 0 < float(v) < 10.7 for v in readings.values())
+
+
+def test_view_world_bad_input(cli, tmp_path):
+    (tmp_path / "m.yaml").write_text(
+        "image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    (tmp_path / "m.pgm").write_bytes(b"P5\n10 10\n255\n\x00\x00\x00")
+    r = cli("view-world", tmp_path / "m.yaml", "--out", tmp_path / "o.png")
+    assert r.code == 2 and "truncated" in r.err and f"{tmp_path / 'm.yaml'}:1:8: image:" in r.err
+    r = cli("view-world", "builtin:turtlebot3_world", "--pose", "1,2", "--out", tmp_path / "o.png")
+    assert r.code == 2 and "expected x,y,phi" in r.err
+
+
+def test_drive_in_a_world_counts_collisions(cli, tmp_path):
+    (tmp_path / "w.yaml").write_text("world:\n  walls: [{from: [3, -3], to: [3, 3]}]\n")
+    sched = tmp_path / "s.csv"
+    sched.write_text("t,e_right,e_left\n0,6,6\n")
+    r = cli(
+        "drive",
+        "--preset",
+        "hobby-2wd",
+        "--schedule",
+        sched,
+        "--duration",
+        "10",
+        "--world",
+        tmp_path / "w.yaml",
+        "--pose",
+        "-1,0,0",
+        "--out",
+        tmp_path / "o",
+    )
+    assert r.code == 0, r.err
+    assert "collisions: 1 at t = " in r.out
+    rows = list(csv.reader((tmp_path / "o" / "trajectory.csv").open()))
+    x_final = float(rows[-1][1])
+    assert x_final == pytest.approx(3 - 0.09, abs=1e-5)  # G = B (b = 0) stopped a body radius from the wall
+    _looks_like_a_picture(tmp_path / "o" / "trajectory.png")
+    r = cli(
+        "drive",
+        "--preset",
+        "ivwan",
+        "--demo",
+        "--world",
+        tmp_path / "w.yaml",
+        "--pose",
+        "2.8,0,0",
+        "--out",
+        tmp_path / "o2",
+    )
+    assert r.code == 2 and "overlaps an obstacle" in r.err

@@ -156,5 +156,5 @@ def test_bad_world_files_name_the_key(tmp_path):
         with pytest.raises(utilitor.LoadError) as info:
             utilitor.World.load(tmp_path / "w.yaml")
         assert message in str(info.value), text
-    with pytest.raises(utilitor.LoadError, match="no such built-in map .*did you mean 'builtin:turtlebot3_world'"):
+    with pytest.raises(utilitor.LoadError, match=r"no such built-in map .*did you mean 'builtin:turtlebot3_world'"):
         utilitor.World.load("builtin:turtlebot3")
