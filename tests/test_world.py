@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import utilitor
-from conftest import SHARED
+from conftest import REPO
 from PIL import Image
 
 HAND = """\
@@ -73,7 +73,7 @@ def nav2_classes(pgm, yaml):
 
 
 def test_the_turtlebot3_map_matches_nav2_cell_by_cell():
-    src = SHARED / "data" / "maps" / "turtlebot3_world"
+    src = REPO / "crates" / "utilitor-core" / "data" / "maps" / "turtlebot3_world"  # the TurtleBot3 project's files
     meta = {"occupied_thresh": 0.65, "free_thresh": 0.196, "negate": 0}
     classes = nav2_classes(src / "map.pgm", meta)
     h, w = classes.shape

@@ -9,6 +9,7 @@
 //! torques and currents, and the vehicle dynamics turn torques into motion of the centre of mass
 //! G. Units are SI, angles radians, frames REP 103 (x forward, y left, yaw counter-clockwise).
 //!
+//! - [`behaviour`]: the BSA — curves, synthesis (eqs. 10–12), conditions, patterns, packets, scripts, drives.
 //! - [`robot`]: the robot file, presets, driver, motors, dynamics models, integrators.
 //! - [`sim`]: simulated time and runs ([`sim::drive()`]: open loop under a voltage schedule).
 //! - [`sensing`]: sonar cones and arrays, odometry, bumper, camera; seeded noise.
@@ -20,6 +21,7 @@
 
 #![warn(missing_docs)]
 
+pub mod behaviour;
 pub mod math;
 pub mod robot;
 pub mod scenario;

@@ -1,0 +1,116 @@
+//! Behaviour synthesis, the paper's eqs. (10)–(12): competing utilitors on one degree of freedom
+//! are added as phasors and the sum gives the resultant utility and response.
+//!
+//! A utilitor is (ρ, u): a response ρ ∈ [−1, 1] (a fraction of the DOF's full scale) and a
+//! utility u ∈ [0, 1], both clamped. Its phasor is u·e^{jθ} with θ = ρ·π/2, so every utilitor
+//! lies in the right half-plane and arg never wraps. For m active utilitors:
+//!
+//! ```text
+//! UX = Σ uₙ·e^{jθₙ}            (10)
+//! utility  = |UX| / m           (11)   (0 when m = 0)
+//! response = arg(UX) / (π/2)    (12)   (0 when |UX| = 0)
+//! ```
+//! It is order-free; one utilitor returns itself with utility u/m = u; equal and opposite
+//! responses of equal utility cancel to ρ = 0.
+
+use std::f64::consts::FRAC_PI_2;
+
+/// A pattern's output: its response ρ and its utility u.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Utilitor {
+    /// ρ ∈ [−1, 1], fraction of the degree of freedom's full scale.
+    pub response: f64,
+    /// u ∈ [0, 1], importance.
+    pub utility: f64,
+}
+
+impl Utilitor {
+    /// (ρ, u), both clamped to their ranges (a NaN becomes 0).
+    pub fn new(response: f64, utility: f64) -> Self {
+        let clean = |v: f64, lo: f64| if v.is_nan() { 0.0 } else { v.clamp(lo, 1.0) };
+        Utilitor { response: clean(response, -1.0), utility: clean(utility, 0.0) }
+    }
+
+    /// The phasor u·e^{jθ}, θ = ρ·π/2, as (re, im).
+    pub fn phasor(&self) -> (f64, f64) {
+        let (s, c) = (self.response * FRAC_PI_2).sin_cos();
+        (self.utility * c, self.utility * s)
+    }
+}
+
+/// The resultant of one degree of freedom.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Resultant {
+    /// UX as (re, im).
+    pub ux: (f64, f64),
+    /// m, the number of active utilitors summed.
+    pub m: usize,
+    /// The resultant utility |UX|/m and response arg(UX)/(π/2).
+    pub utilitor: Utilitor,
+}
+
+/// Synthesises active utilitors, eqs. (10)–(12).
+///
+/// ```
+/// use utilitor_core::behaviour::{synthesize, Utilitor};
+/// // Fig. 5: two utilitors, full speed ahead (ρ = 1) at u = 0.4 and stop (ρ = 0) at u = 0.8.
+/// let r = synthesize([Utilitor::new(1.0, 0.4), Utilitor::new(0.0, 0.8)]);
+/// // UX = 0.4·j + 0.8 → |UX| = √0.8 = 0.894, utility 0.447; arg = atan(0.5) → ρ = 0.2952
+/// assert!((r.utilitor.utility - 0.8f64.sqrt() / 2.0).abs() < 1e-12);
+/// assert!((r.utilitor.response - 0.5f64.atan() / std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+/// ```
+pub fn synthesize(utilitors: impl IntoIterator<Item = Utilitor>) -> Resultant {
+    let (mut re, mut im, mut m) = (0.0, 0.0, 0usize);
+    for u in utilitors {
+        let (a, b) = u.phasor();
+        re += a;
+        im += b;
+        m += 1;
+    }
+    let norm = re.hypot(im);
+    let utilitor = if m == 0 || norm == 0.0 {
+        Utilitor { response: 0.0, utility: 0.0 }
+    } else {
+        Utilitor::new(im.atan2(re) / FRAC_PI_2, norm / m as f64)
+    };
+    Resultant { ux: (re, im), m, utilitor }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_utilitor_returns_itself() {
+        let r = synthesize([Utilitor::new(-0.3, 0.7)]);
+        assert!((r.utilitor.response + 0.3).abs() < 1e-12 && (r.utilitor.utility - 0.7).abs() < 1e-12);
+        assert_eq!(r.m, 1);
+    }
+
+    #[test]
+    fn order_does_not_matter() {
+        let us = [Utilitor::new(0.9, 0.2), Utilitor::new(-0.4, 0.6), Utilitor::new(0.1, 1.0)];
+        let a = synthesize(us);
+        let b = synthesize([us[2], us[0], us[1]]);
+        assert!((a.utilitor.response - b.utilitor.response).abs() < 1e-12);
+        assert!((a.utilitor.utility - b.utilitor.utility).abs() < 1e-12);
+    }
+
+    #[test]
+    fn equal_and_opposite_cancel() {
+        let r = synthesize([Utilitor::new(0.6, 0.5), Utilitor::new(-0.6, 0.5)]);
+        assert!(r.utilitor.response.abs() < 1e-12);
+        // |UX| = 2·0.5·cos(0.6·π/2): the utilities do not vanish, the turn does.
+        assert!((r.utilitor.utility - 0.5 * (0.6 * FRAC_PI_2).cos()).abs() < 1e-12);
+        // Full opposition at ρ = ±1: the phasors ±j·u cancel entirely.
+        let r = synthesize([Utilitor::new(1.0, 0.5), Utilitor::new(-1.0, 0.5)]);
+        assert!(r.utilitor.utility < 1e-12 && r.utilitor.response == 0.0);
+    }
+
+    #[test]
+    fn nothing_active_is_zero_and_inputs_are_clamped() {
+        assert_eq!(synthesize([]).utilitor, Utilitor::default());
+        assert_eq!(Utilitor::new(3.0, -1.0), Utilitor { response: 1.0, utility: 0.0 });
+        assert_eq!(Utilitor::new(f64::NAN, f64::NAN), Utilitor::default());
+    }
+}
