@@ -87,13 +87,20 @@ fn lex(text: &str) -> Result<Vec<(Tok, usize)>, ConditionError> {
             i += 1;
         } else if c.is_ascii_digit() || (c == '.' && chars.get(i + 1).is_some_and(char::is_ascii_digit)) {
             let start = i;
-            while i < chars.len() && (chars[i].is_ascii_digit() || chars[i] == '.' || chars[i] == 'e' || chars[i] == 'E'
-                || ((chars[i] == '-' || chars[i] == '+') && matches!(chars[i - 1], 'e' | 'E')))
+            while i < chars.len()
+                && (chars[i].is_ascii_digit()
+                    || chars[i] == '.'
+                    || chars[i] == 'e'
+                    || chars[i] == 'E'
+                    || ((chars[i] == '-' || chars[i] == '+') && matches!(chars[i - 1], 'e' | 'E')))
             {
                 i += 1;
             }
             let s: String = chars[start..i].iter().collect();
-            let v = s.parse().map_err(|_| ConditionError { col, message: format!("'{s}' is not a number") })?;
+            let v = s.parse().map_err(|_| ConditionError {
+                col,
+                message: format!("'{s}' is not a number"),
+            })?;
             out.push((Tok::Num(v), col));
         } else if c.is_alphabetic() || c == '_' {
             let start = i;
@@ -106,21 +113,33 @@ fn lex(text: &str) -> Result<Vec<(Tok, usize)>, ConditionError> {
             i += 1;
         } else {
             let two: String = chars[i..(i + 2).min(chars.len())].iter().collect();
-            let op = ["<=", ">=", "==", "!="].into_iter().find(|o| two == *o).or_else(|| {
-                ["<", ">", "-"].into_iter().find(|o| c.to_string() == *o)
-            });
+            let op = ["<=", ">=", "==", "!="]
+                .into_iter()
+                .find(|o| two == *o)
+                .or_else(|| ["<", ">", "-"].into_iter().find(|o| c.to_string() == *o));
             match op {
                 Some(o) => {
                     i += o.len();
                     out.push((Tok::Op(o), col));
                 }
                 None if c == '=' => {
-                    return Err(ConditionError { col, message: "'=' is not an operator: compare with '=='".into() })
+                    return Err(ConditionError {
+                        col,
+                        message: "'=' is not an operator: compare with '=='".into(),
+                    })
                 }
                 None if c == '&' || c == '|' => {
-                    return Err(ConditionError { col, message: format!("'{c}' is not an operator: write 'and' / 'or'") })
+                    return Err(ConditionError {
+                        col,
+                        message: format!("'{c}' is not an operator: write 'and' / 'or'"),
+                    })
                 }
-                None => return Err(ConditionError { col, message: format!("unexpected '{c}'") }),
+                None => {
+                    return Err(ConditionError {
+                        col,
+                        message: format!("unexpected '{c}'"),
+                    })
+                }
             }
         }
     }
@@ -198,21 +217,31 @@ impl<F: FnMut(&str, usize) -> Result<usize, ConditionError>> Parser<'_, F> {
             Tok::Num(v) => Ok(Expr::Num(v)),
             Tok::Name(n) if n == "true" => Ok(Expr::Num(1.0)),
             Tok::Name(n) if n == "false" => Ok(Expr::Num(0.0)),
-            Tok::Name(n) if matches!(n.as_str(), "and" | "or" | "not") => {
-                Err(ConditionError { col, message: format!("expected a value before '{n}'") })
-            }
+            Tok::Name(n) if matches!(n.as_str(), "and" | "or" | "not") => Err(ConditionError {
+                col,
+                message: format!("expected a value before '{n}'"),
+            }),
             Tok::Name(n) => Ok(Expr::Var((self.resolve)(&n, col)?)),
             Tok::Op("-") => Ok(Expr::Neg(Box::new(self.value()?))),
             Tok::Open => {
                 let e = self.or()?;
                 if *self.peek() != Tok::Close {
-                    return Err(ConditionError { col: self.col(), message: format!("expected ')' to close the '(' at column {col}") });
+                    return Err(ConditionError {
+                        col: self.col(),
+                        message: format!("expected ')' to close the '(' at column {col}"),
+                    });
                 }
                 self.pos += 1;
                 Ok(e)
             }
-            Tok::End => Err(ConditionError { col, message: "the condition ends where a value is expected".into() }),
-            other => Err(ConditionError { col, message: format!("expected a value, got {}", describe(&other)) }),
+            Tok::End => Err(ConditionError {
+                col,
+                message: "the condition ends where a value is expected".into(),
+            }),
+            other => Err(ConditionError {
+                col,
+                message: format!("expected a value, got {}", describe(&other)),
+            }),
         }
     }
 }
@@ -248,7 +277,10 @@ impl Expr {
         let e = p.or()?;
         match p.peek() {
             Tok::End => Ok(e),
-            other => Err(ConditionError { col: p.col(), message: format!("expected 'and', 'or' or the end, got {}", describe(other)) }),
+            other => Err(ConditionError {
+                col: p.col(),
+                message: format!("expected 'and', 'or' or the end, got {}", describe(other)),
+            }),
         }
     }
 
@@ -290,7 +322,10 @@ mod tests {
 
     fn parse(text: &str) -> Result<Expr, ConditionError> {
         let mut resolve = |n: &str, col: usize| {
-            NAMES.iter().position(|k| *k == n).ok_or(ConditionError { col, message: format!("unknown name '{n}'") })
+            NAMES.iter().position(|k| *k == n).ok_or(ConditionError {
+                col,
+                message: format!("unknown name '{n}'"),
+            })
         };
         Expr::parse(text, &mut resolve)
     }
@@ -315,12 +350,21 @@ mod tests {
 
     #[test]
     fn errors_point_at_the_column() {
-        assert_eq!(parse("a < 0.2 and d > 1").unwrap_err(), ConditionError { col: 13, message: "unknown name 'd'".into() });
+        assert_eq!(
+            parse("a < 0.2 and d > 1").unwrap_err(),
+            ConditionError {
+                col: 13,
+                message: "unknown name 'd'".into()
+            }
+        );
         assert_eq!(parse("a <").unwrap_err().col, 4);
         assert!(parse("(a < 1").unwrap_err().message.contains("expected ')'"));
         assert!(parse("a = 1").unwrap_err().message.contains("compare with '=='"));
         assert!(parse("a && b").unwrap_err().message.contains("write 'and'"));
         assert_eq!(parse("a b").unwrap_err().col, 3);
-        assert!(parse("and a").unwrap_err().message.contains("expected a value before 'and'"));
+        assert!(parse("and a")
+            .unwrap_err()
+            .message
+            .contains("expected a value before 'and'"));
     }
 }

@@ -110,7 +110,11 @@ fn interpolate(points: &[[f64; 2]], s: f64) -> f64 {
             for w in points.windows(2) {
                 let ([s0, v0], [s1, v1]) = (w[0], w[1]);
                 if s <= s1 {
-                    return if s1 > s0 { v0 + (v1 - v0) * (s - s0) / (s1 - s0) } else { v1 };
+                    return if s1 > s0 {
+                        v0 + (v1 - v0) * (s - s0) / (s1 - s0)
+                    } else {
+                        v1
+                    };
                 }
             }
             points[points.len() - 1][1]
@@ -131,7 +135,11 @@ impl Curve {
             Curve::Points(p) => interpolate(p, s),
             Curve::Constant(v) => *v,
             Curve::Linear(l) => {
-                let (a, b) = if l.from[0] <= l.to[0] { (l.from, l.to) } else { (l.to, l.from) };
+                let (a, b) = if l.from[0] <= l.to[0] {
+                    (l.from, l.to)
+                } else {
+                    (l.to, l.from)
+                };
                 interpolate(&[a, b], s)
             }
             Curve::Step(st) => {
@@ -142,7 +150,9 @@ impl Curve {
                 }
             }
             Curve::Sigmoid(k) => k.low + (k.high - k.low) / (1.0 + (-(s - k.center) / k.width).exp()),
-            Curve::Gaussian(k) => k.low + (k.high - k.low) * (-(s - k.center).powi(2) / (2.0 * k.width * k.width)).exp(),
+            Curve::Gaussian(k) => {
+                k.low + (k.high - k.low) * (-(s - k.center).powi(2) / (2.0 * k.width * k.width)).exp()
+            }
             Curve::Exponential(d) => d.low + (d.high - d.low) * (-s.max(0.0) / d.scale).exp(),
         }
     }
@@ -188,7 +198,14 @@ impl Validate for Curve {
             }
             Curve::Sigmoid(k) | Curve::Gaussian(k) => {
                 if k.width == 0.0 || !k.width.is_finite() {
-                    c.fail(if matches!(self, Curve::Sigmoid(_)) { "sigmoid" } else { "gaussian" }, "width must be a finite number ≠ 0");
+                    c.fail(
+                        if matches!(self, Curve::Sigmoid(_)) {
+                            "sigmoid"
+                        } else {
+                            "gaussian"
+                        },
+                        "width must be a finite number ≠ 0",
+                    );
                 }
             }
             Curve::Exponential(d) => c.positive("exponential", d.scale),
@@ -203,18 +220,49 @@ mod tests {
     #[test]
     fn curves_at_their_knots() {
         let p = Curve::Points(vec![[0.0, 1.0], [1.0, 0.0], [3.0, 0.5]]);
-        assert_eq!([p.eval(-1.0), p.eval(0.0), p.eval(1.0), p.eval(2.0), p.eval(3.0), p.eval(4.0)], [1.0, 1.0, 0.0, 0.25, 0.5, 0.5]);
-        let l = Curve::Linear(Line { from: [2.0, 1.0], to: [0.0, 0.0] });
+        assert_eq!(
+            [
+                p.eval(-1.0),
+                p.eval(0.0),
+                p.eval(1.0),
+                p.eval(2.0),
+                p.eval(3.0),
+                p.eval(4.0)
+            ],
+            [1.0, 1.0, 0.0, 0.25, 0.5, 0.5]
+        );
+        let l = Curve::Linear(Line {
+            from: [2.0, 1.0],
+            to: [0.0, 0.0],
+        });
         assert_eq!([l.eval(-1.0), l.eval(1.0), l.eval(5.0)], [0.0, 0.5, 1.0]);
-        let s = Curve::Step(StepCurve { at: 0.5, below: 1.0, above: 0.0 });
+        let s = Curve::Step(StepCurve {
+            at: 0.5,
+            below: 1.0,
+            above: 0.0,
+        });
         assert_eq!([s.eval(0.49), s.eval(0.5)], [1.0, 0.0]);
-        let sig = Curve::Sigmoid(Shaped { center: 1.0, width: 0.2, low: 0.0, high: 1.0 });
+        let sig = Curve::Sigmoid(Shaped {
+            center: 1.0,
+            width: 0.2,
+            low: 0.0,
+            high: 1.0,
+        });
         assert_eq!(sig.eval(1.0), 0.5);
         assert!((sig.eval(1.2) - 1.0 / (1.0 + (-1.0f64).exp())).abs() < 1e-15);
-        let g = Curve::Gaussian(Shaped { center: 2.0, width: 0.5, low: 0.1, high: 0.9 });
+        let g = Curve::Gaussian(Shaped {
+            center: 2.0,
+            width: 0.5,
+            low: 0.1,
+            high: 0.9,
+        });
         assert_eq!(g.eval(2.0), 0.9);
         assert!((g.eval(2.5) - (0.1 + 0.8 * (-0.5f64).exp())).abs() < 1e-15);
-        let e = Curve::Exponential(Decay { scale: 2.0, low: 0.0, high: 1.0 });
+        let e = Curve::Exponential(Decay {
+            scale: 2.0,
+            low: 0.0,
+            high: 1.0,
+        });
         assert_eq!(e.eval(0.0), 1.0);
         assert!((e.eval(2.0) - (-1.0f64).exp()).abs() < 1e-15);
         assert_eq!(Curve::Constant(0.3).eval(123.0), 0.3);

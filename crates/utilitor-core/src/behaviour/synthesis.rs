@@ -28,7 +28,10 @@ impl Utilitor {
     /// (ρ, u), both clamped to their ranges (a NaN becomes 0).
     pub fn new(response: f64, utility: f64) -> Self {
         let clean = |v: f64, lo: f64| if v.is_nan() { 0.0 } else { v.clamp(lo, 1.0) };
-        Utilitor { response: clean(response, -1.0), utility: clean(utility, 0.0) }
+        Utilitor {
+            response: clean(response, -1.0),
+            utility: clean(utility, 0.0),
+        }
     }
 
     /// The phasor u·e^{jθ}, θ = ρ·π/2, as (re, im).
@@ -69,11 +72,18 @@ pub fn synthesize(utilitors: impl IntoIterator<Item = Utilitor>) -> Resultant {
     }
     let norm = re.hypot(im);
     let utilitor = if m == 0 || norm == 0.0 {
-        Utilitor { response: 0.0, utility: 0.0 }
+        Utilitor {
+            response: 0.0,
+            utility: 0.0,
+        }
     } else {
         Utilitor::new(im.atan2(re) / FRAC_PI_2, norm / m as f64)
     };
-    Resultant { ux: (re, im), m, utilitor }
+    Resultant {
+        ux: (re, im),
+        m,
+        utilitor,
+    }
 }
 
 #[cfg(test)]
@@ -89,7 +99,11 @@ mod tests {
 
     #[test]
     fn order_does_not_matter() {
-        let us = [Utilitor::new(0.9, 0.2), Utilitor::new(-0.4, 0.6), Utilitor::new(0.1, 1.0)];
+        let us = [
+            Utilitor::new(0.9, 0.2),
+            Utilitor::new(-0.4, 0.6),
+            Utilitor::new(0.1, 1.0),
+        ];
         let a = synthesize(us);
         let b = synthesize([us[2], us[0], us[1]]);
         assert!((a.utilitor.response - b.utilitor.response).abs() < 1e-12);
@@ -110,7 +124,13 @@ mod tests {
     #[test]
     fn nothing_active_is_zero_and_inputs_are_clamped() {
         assert_eq!(synthesize([]).utilitor, Utilitor::default());
-        assert_eq!(Utilitor::new(3.0, -1.0), Utilitor { response: 1.0, utility: 0.0 });
+        assert_eq!(
+            Utilitor::new(3.0, -1.0),
+            Utilitor {
+                response: 1.0,
+                utility: 0.0
+            }
+        );
         assert_eq!(Utilitor::new(f64::NAN, f64::NAN), Utilitor::default());
     }
 }
