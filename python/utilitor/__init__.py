@@ -15,7 +15,9 @@ from utilitor import errors
 from utilitor._core import __version__
 from utilitor.drive import CSV_COLUMNS, DEMO_DURATION, Trajectory, demo_schedule, drive
 from utilitor.errors import LoadError, MissingFileError, RunError, UtilitorError
+from utilitor._core import synthesize
 from utilitor.robot import Preset, Robot, presets
+from utilitor.run import Run, Scenario, run, scenarios
 from utilitor.world import World
 
 __all__ = [
@@ -25,6 +27,8 @@ __all__ = [
     "MissingFileError",
     "Preset",
     "Robot",
+    "Run",
+    "Scenario",
     "RunError",
     "Trajectory",
     "UtilitorError",
@@ -34,4 +38,7 @@ __all__ = [
     "drive",
     "errors",
     "presets",
+    "run",
+    "scenarios",
+    "synthesize",
 ]

@@ -4,7 +4,19 @@ from typing import Any, final
 
 import numpy as np
 
-__all__ = ["Robot", "World", "__version__", "drive", "presets", "read_schedule", "trajectory_columns"]
+__all__ = [
+    "Robot",
+    "Scenario",
+    "World",
+    "__version__",
+    "drive",
+    "presets",
+    "read_schedule",
+    "run",
+    "scenarios",
+    "synthesize",
+    "trajectory_columns",
+]
 __version__: str
 
 @final
@@ -50,3 +62,24 @@ def drive(
     pose: tuple[float, float, float] = ...,
 ) -> tuple[dict[str, np.ndarray], list[float]]: ...
 def trajectory_columns() -> tuple[list[str], int]: ...
+
+@final
+class Scenario:
+    @staticmethod
+    def load(path: str) -> Scenario: ...
+    def meta(self) -> dict[str, Any]: ...
+    def world(self) -> World: ...
+    def goals(self) -> list[list[tuple[float, float]]]: ...
+    def pattern_dofs(self, robot: int) -> list[tuple[str, str]]: ...
+    def pattern_curves(self, robot: int) -> list[dict[str, Any]]: ...
+
+def run(
+    scenario: Scenario,
+    duration: float | None = None,
+    seed: int | None = None,
+    stimuli: dict[str, Any] | None = None,
+    patterns: dict[str, Any] | None = None,
+    progress: Any | None = None,
+) -> tuple[list[dict[str, Any]], int, int, float]: ...
+def scenarios() -> list[tuple[str, str, str]]: ...
+def synthesize(utilitors: list[tuple[float, float]]) -> tuple[float, float]: ...

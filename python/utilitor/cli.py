@@ -118,6 +118,64 @@ def _cmd_drive(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    from utilitor import plot
+    from utilitor.run import Scenario, run
+
+    scenario = Scenario.load(args.scenario)
+    result = run(scenario, seed=args.seed, duration=args.duration, progress=not args.quiet)
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        written = [result.write_summary(out / "summary.json"), result.write_timeline(out / "timeline.csv")]
+        written.append(plot.run_path(result, out / "path.png"))
+        for i, r in enumerate(result.robots):
+            suffix = "" if len(result.robots) == 1 else f"_{r.name}"
+            written.append(plot.pattern_curves(result, out / f"patterns{suffix}.png", robot=i))
+            written.append(plot.timeline(result, out / f"timeline{suffix}.png", robot=i))
+            for t in args.phasors_at or [_busiest_instant(r)]:
+                written.append(plot.phasors(result, t, out / f"phasors{suffix}_t{t:g}.png", robot=i))
+    except OSError as e:
+        raise UtilitorError(f"error: {out}: cannot write the results: {e.strerror or e}") from None
+    if not args.quiet:
+        for r in result.robots:
+            battery = "" if r.battery_final is None else f", battery {100 * r.battery_final:.0f} %"
+            print(
+                f"{r.name}: {r.distance:.1f} m, {r.collisions} collisions, {r.goals_reached} goals{battery}, "
+                f"{len(r.events)} events"
+            )
+        for p in written:
+            print(f"wrote {p}")
+    return 0
+
+
+def _busiest_instant(r) -> float:
+    """The first instant where the most patterns are active: a telling phasor picture."""
+    import numpy as np
+
+    active = sum(np.isfinite(r[f"{p}.utility"]).astype(int) for p in r.patterns) if r.patterns else None
+    if active is None:
+        return 0.0
+    return float(r["t"][int(np.argmax(active))])
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from utilitor.run import scenarios
+
+    width = max(len(n) for n, _ in scenarios())
+    for name, summary in scenarios():
+        print(f"{name:<{width}}  {summary}")
+    print("\n`utilitor show NAME` prints one as a file to copy and edit; `utilitor run NAME --out DIR` runs it.")
+    return 0
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    from utilitor.run import scenario_text
+
+    print(scenario_text(args.name), end="")
+    return 0
+
+
 def _cmd_presets(args: argparse.Namespace) -> int:
     if args.name:
         for p in presets():
@@ -221,6 +279,34 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--t", type=float, default=0.0, metavar="S", help="time: where moving obstacles are (default 0)")
     v.add_argument("--quiet", action="store_true", help="print nothing on success")
     v.set_defaults(run=_cmd_view_world)
+
+    r = sub.add_parser(
+        "run",
+        help="run a scenario: behaviour patterns, packets and scripts driving the motors",
+        description="Run a scenario file or a built-in (default: wander); write summary.json, timeline.csv and "
+        "pictures: the path with events, Fig. 4-style pattern curves, Fig. 5-style phasors, a timeline.",
+    )
+    r.add_argument(
+        "scenario",
+        nargs="?",
+        default="builtin:wander",
+        metavar="SCENARIO",
+        help="scenario file or built-in name (see `utilitor scenarios`; default wander)",
+    )
+    r.add_argument("--out", default="runs/latest", metavar="DIR", help="folder for the results (runs/latest)")
+    r.add_argument("--seed", type=int, metavar="N", help="seed of every random draw (default: the scenario's)")
+    r.add_argument(
+        "--duration", type=_positive_float, metavar="S", help="seconds to simulate (default: the scenario's)"
+    )
+    r.add_argument("--phasors-at", type=float, nargs="+", metavar="T", help="times of the phasor pictures")
+    r.add_argument("--quiet", action="store_true", help="no progress bar, print nothing on success")
+    r.set_defaults(run=_cmd_run)
+
+    s = sub.add_parser("scenarios", help="list the built-in scenarios")
+    s.set_defaults(run=_cmd_scenarios)
+    sh = sub.add_parser("show", help="print a built-in scenario as a file to copy and edit")
+    sh.add_argument("name", metavar="NAME")
+    sh.set_defaults(run=_cmd_show)
 
     p = sub.add_parser("presets", help="list the built-in robots with their derived constants")
     p.add_argument("name", nargs="?", help="print this preset's robot file")

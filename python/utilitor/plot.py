@@ -304,4 +304,209 @@ def drive_signals(traj: Trajectory, path: str | os.PathLike[str], title: str | N
     return path
 
 
-__all__ = ["draw_robot", "draw_world", "drive_signals", "trajectory", "world_picture"]
+_EVENT_STYLE = {
+    "goal_reached": ("*", "gold", 16),
+    "collision": ("x", "tab:red", 12),
+    "script_pushed": ("^", "tab:purple", 9),
+    "script_popped": ("v", "tab:purple", 9),
+    "charging_started": ("P", "tab:green", 11),
+    "charging_finished": ("X", "tab:green", 10),
+}
+
+
+def run_path(run, path: str | os.PathLike[str]) -> Path:
+    """The world with every robot's path, its goals and chargers, and its events marked."""
+    sc = run.scenario
+    fig, ax = plt.subplots(figsize=(9, 7), layout="constrained")
+    draw_world(ax, sc.world)
+    for goals in sc.goals():
+        for k, (gx, gy) in enumerate(goals):
+            ax.plot(gx, gy, "*", color="gold", ms=20, mec="k", mew=0.8, zorder=5, alpha=0.6)
+            ax.annotate(f"goal {k}", (gx, gy), fontsize=7, xytext=(6, 6), textcoords="offset points")
+    for ch in sc.world.drawing()["chargers"]:
+        ax.add_patch(Circle(ch["center"], ch["radius"], facecolor="tab:green", alpha=0.25, edgecolor="tab:green"))
+        ax.annotate("charger", ch["center"], fontsize=7, ha="center", va="center", color="darkgreen")
+    labelled: set[str] = set()
+    for r in run.robots:
+        t, x, y = r["t"], r["x"], r["y"]
+        (line,) = ax.plot(x, y, lw=1.6, label=f"{r.name}: path")
+        ax.plot(x[0], y[0], "o", color=line.get_color(), ms=8)
+        for et, kind, _name in r.events:
+            if kind not in _EVENT_STYLE:
+                continue
+            k = min(int(np.searchsorted(t, et - 1e-9)), len(t) - 1)
+            marker, colour, size = _EVENT_STYLE[kind]
+            ax.plot(
+                x[k],
+                y[k],
+                marker,
+                color=colour,
+                ms=size,
+                mec="k",
+                mew=0.6,
+                zorder=6,
+                label=None if kind in labelled else kind.replace("_", " "),
+            )
+            labelled.add(kind)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, alpha=0.2)
+    ax.legend(loc="upper right", fontsize=7, framealpha=0.9)
+    ax.set_title(f"{sc.meta['name']}: paths and events")
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def phasors(run, t: float, path: str | os.PathLike[str], robot: int = 0) -> Path:
+    """The paper's Fig. 5 at time ``t``: for each degree of freedom, every active utilitor as the
+    phasor u·e^{jρπ/2}, their sum UX, and the resultant (response arg(UX)/(π/2), utility |UX|/m)."""
+    r = run.robots[robot]
+    k = min(int(np.searchsorted(r["t"], t - 1e-9)), len(r["t"]) - 1)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 5), layout="constrained")
+    for ax, dof in zip(axes, ("translate", "rotate"), strict=True):
+        total = np.zeros(2)
+        m = 0
+        arc = np.linspace(-np.pi / 2, np.pi / 2, 100)
+        ax.plot(np.cos(arc), np.sin(arc), color="0.8", lw=0.8)
+        for name in r.patterns:
+            rho, u = r[f"{name}.response"][k], r[f"{name}.utility"][k]
+            if not np.isfinite(u) or f"{name}.response" not in r.columns:
+                continue
+            # only this DOF's patterns: they are the ones whose resultant they join
+            if _pattern_dof(run, robot, name) != dof:
+                continue
+            z = u * np.array([np.cos(rho * np.pi / 2), np.sin(rho * np.pi / 2)])
+            total += z
+            m += 1
+            ax.annotate("", xy=z, xytext=(0, 0), arrowprops={"arrowstyle": "->", "lw": 1.4, "color": "tab:blue"})
+            ax.annotate(
+                f"{name}\nρ={rho:+.2f} u={u:.2f}",
+                z,
+                fontsize=7,
+                color="tab:blue",
+                xytext=(3, 3),
+                textcoords="offset points",
+            )
+        if m:
+            ax.annotate("", xy=total, xytext=(0, 0), arrowprops={"arrowstyle": "-|>", "lw": 2.2, "color": "tab:red"})
+            res_rho, res_u = r[f"{dof}.response"][k], r[f"{dof}.utility"][k]
+            ax.annotate(
+                f"UX (m={m})\nresultant ρ={res_rho:+.2f}, u=|UX|/m={res_u:.2f}",
+                total,
+                fontsize=8,
+                color="tab:red",
+                xytext=(4, -22),
+                textcoords="offset points",
+            )
+        lim = max(1.05, float(np.abs(total).max()) * 1.15)
+        ax.set_xlim(-0.1, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.axhline(0, color="0.6", lw=0.6)
+        ax.set_xlabel("Re")
+        ax.set_ylabel("Im")
+        ax.grid(True, alpha=0.2)
+        ax.set_title(f"{dof} at t = {r['t'][k]:.2f} s  (packet: {r.packet_at(k) or 'none'})", fontsize=10)
+    path = Path(path)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _pattern_dof(run, robot: int, name: str) -> str:
+    dofs = getattr(run, "_dofs", None)
+    if dofs is None:
+        dofs = {}
+        for i in range(len(run.robots)):
+            for p in run.scenario._core.pattern_dofs(i):
+                dofs[(i, p[0])] = p[1]
+        run._dofs = dofs
+    return dofs.get((robot, name), "")
+
+
+def pattern_curves(run, path: str | os.PathLike[str], robot: int = 0) -> Path:
+    """The paper's Fig. 4 for every pattern: response f_r(s) and utility f_u(s) over the stimulus."""
+    curves = run.scenario.pattern_curves(robot)
+    n = max(1, len(curves))
+    cols = min(3, n)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.0 * rows), layout="constrained", squeeze=False)
+    for ax, c in zip(axes.ravel(), curves, strict=False):
+        ax.plot(c["s"], c["response"], color="tab:blue", label="response f_r")
+        ax.plot(c["s"], c["utility"], color="tab:orange", ls="--", label="utility f_u")
+        ax.set_ylim(-1.1, 1.1)
+        ax.axhline(0, color="0.7", lw=0.6)
+        ax.set_title(f"{c['name']} ({c['dof']})", fontsize=9)
+        ax.set_xlabel(c["stimulus"], fontsize=8)
+        ax.grid(True, alpha=0.2)
+        ax.legend(fontsize=6, loc="lower right")
+    for ax in axes.ravel()[len(curves) :]:
+        ax.axis("off")
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def timeline(run, path: str | os.PathLike[str], robot: int = 0) -> Path:
+    """Scripts and packets over time, with each pattern's utility and the drives below."""
+    r = run.robots[robot]
+    t = r["t"]
+    fig, (top, mid, low) = plt.subplots(
+        3, 1, figsize=(10, 7.5), sharex=True, layout="constrained", gridspec_kw={"height_ratios": [1.2, 2.4, 1.2]}
+    )
+    colours = plt.get_cmap("tab20").colors
+    for row, (at, names) in enumerate(((r.script_at, r.scripts), (r.packet_at, r.packets))):
+        values = [at(k) for k in range(len(t))]
+        start = 0
+        for k in range(1, len(t) + 1):
+            if k == len(t) or values[k] != values[start]:
+                if values[start]:
+                    i = names.index(values[start])
+                    top.broken_barh(
+                        [(t[start], t[min(k, len(t) - 1)] - t[start])],
+                        (row - 0.4, 0.8),
+                        color=colours[(2 * i + row) % 20],
+                    )
+                    top.text(t[start], row, f" {values[start]}", va="center", fontsize=7)
+                start = k
+    top.set_yticks([0, 1], ["script", "packet"])
+    top.set_ylim(-0.6, 1.6)
+    top.set_title(f"{r.name}: scripts, packets and utilities")
+    for i, name in enumerate(r.patterns):
+        u = r[f"{name}.utility"]
+        if np.isfinite(u).any():
+            mid.plot(t, u, lw=1, color=colours[i % 20], label=name)
+    mid.set_ylabel("utility")
+    mid.set_ylim(-0.05, 1.05)
+    mid.legend(fontsize=6, ncol=4, loc="upper right")
+    for name in ("translate", "rotate"):
+        low.plot(t, r[f"{name}.response"], label=f"{name} response")
+    drives = [s for s in r.stimuli if s == "battery"]
+    for d in drives:
+        low.plot(t, r[d], color="k", lw=1.5, label=d)
+    low.set_ylim(-1.05, 1.05)
+    low.set_xlabel("t [s]")
+    low.legend(fontsize=7, loc="lower right")
+    for a in (top, mid, low):
+        a.grid(True, alpha=0.2)
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+__all__ = [
+    "draw_robot",
+    "draw_world",
+    "drive_signals",
+    "pattern_curves",
+    "phasors",
+    "run_path",
+    "timeline",
+    "trajectory",
+    "world_picture",
+]

@@ -6,12 +6,17 @@ use pyo3::prelude::*;
 mod drive;
 mod errors;
 mod robot;
+mod run;
 mod world;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<world::PyWorld>()?;
+    m.add_class::<run::PyScenario>()?;
+    m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(run::scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(run::synthesize, m)?)?;
     m.add_function(wrap_pyfunction!(robot::presets, m)?)?;
     m.add_function(wrap_pyfunction!(drive::drive, m)?)?;
     m.add_function(wrap_pyfunction!(drive::read_schedule, m)?)?;

@@ -130,6 +130,15 @@ impl PyWorld {
             beacons.append(bd)?;
         }
         d.set_item("beacons", beacons)?;
+        let chargers = PyList::empty(py);
+        for c in &w.chargers {
+            let cd = PyDict::new(py);
+            cd.set_item("center", xy(c.centre))?;
+            cd.set_item("radius", c.radius)?;
+            cd.set_item("power", c.power)?;
+            chargers.append(cd)?;
+        }
+        d.set_item("chargers", chargers)?;
         let (lo, hi) = w.extent();
         d.set_item("extent", (lo.x, lo.y, hi.x, hi.y))?;
         Ok(d)

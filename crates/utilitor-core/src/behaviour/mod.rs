@@ -4,10 +4,25 @@
 //!
 //! - [`curve`]: f_r and f_u ([`Curve`]); [`synthesis`]: eqs. (10)–(12) ([`synthesize`], [`Utilitor`]).
 //! - [`condition`]: the condition language of packets and scripts ([`Expr`]).
+//! - [`stimulus`]: built-in and defined stimuli; [`pattern`]: bp = (f_r, f_u) on one DOF.
+//! - [`packet`], [`script`]: packets with pre/post conditions, scripts on a stack ([`script::Sequencer`]).
+//! - [`drive`]: battery and other drives; [`actuation`]: resultants → volts.
+//! - [`spec`]: the `behaviour:` section, checked and compiled into a [`Controller`].
 
+pub mod actuation;
 pub mod condition;
+pub mod controller;
 pub mod curve;
+pub mod drive;
+pub mod packet;
+pub mod pattern;
+pub mod script;
+pub mod spec;
+pub mod stimulus;
 pub mod synthesis;
+
+pub use controller::{Callbacks, Controller, Decision};
+pub use pattern::Dof;
 
 pub use condition::{ConditionError, Expr};
 pub use curve::Curve;

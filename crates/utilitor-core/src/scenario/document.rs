@@ -76,6 +76,19 @@ impl Document {
         }
     }
 
+    /// The node at `path`, if the file has it.
+    pub fn node(&self, path: &FieldPath) -> Option<&Node> {
+        let mut node = &self.root;
+        for seg in &path.0 {
+            node = match (seg, &node.value) {
+                (PathSegment::Key(k), Value::Map(_)) => node.get(k)?,
+                (PathSegment::Index(i), Value::Seq(items)) => items.get(*i)?,
+                _ => return None,
+            };
+        }
+        Some(node)
+    }
+
     /// The place of the value at `path`, or of its nearest ancestor present in the file.
     pub fn place(&self, path: &FieldPath) -> Option<Mark> {
         let mut node = &self.root;

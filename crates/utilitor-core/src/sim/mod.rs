@@ -3,16 +3,22 @@
 //! - [`timing`]: control periods, zero-order hold and integration steps ([`Timing`]).
 //! - [`drive`]: a robot under a voltage schedule, open loop ([`drive()`](drive::drive)).
 //! - [`collision`]: the body stops at obstacles; contacts are counted.
+//! - [`scenario`]: scenario files and the built-ins ([`Scenario`]).
+//! - [`run`]: a scenario run — sense, decide, move — and its [`Record`].
 //! - [`trajectory`]: the recorded columns ([`Trajectory`], [`COLUMNS`]).
 //! - [`error`]: why a run stops ([`RunError`]).
 
 pub mod collision;
 pub mod drive;
 pub mod error;
+pub mod run;
+pub mod scenario;
 pub mod timing;
 pub mod trajectory;
 
 pub use drive::{drive, Setting};
 pub use error::RunError;
+pub use run::{run, Event, EventKind, Record, RobotRecord};
+pub use scenario::{RobotSetup, Scenario};
 pub use timing::Timing;
 pub use trajectory::{Trajectory, COLUMNS, CSV_COLUMNS};

@@ -22,7 +22,7 @@ pub mod spec;
 pub use moving::MovingObstacle;
 pub use occupancy::OccupancyGrid;
 pub use ray::{Hit, Ray};
-pub use scene::{Beacon, World};
+pub use scene::{Beacon, Charger, World};
 pub use shape::Shape;
 pub use shape_grid::ShapeGrid;
 pub use spec::WorldSpec;

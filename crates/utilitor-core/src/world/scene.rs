@@ -29,6 +29,17 @@ pub struct Beacon {
     pub color: String,
 }
 
+/// A charging zone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Charger {
+    /// Centre, m.
+    pub centre: Vec2,
+    /// Radius, m.
+    pub radius: f64,
+    /// Power, W.
+    pub power: f64,
+}
+
 /// A 2-D world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
@@ -42,6 +53,8 @@ pub struct World {
     pub moving: Vec<MovingObstacle>,
     /// Beacons.
     pub beacons: Vec<Beacon>,
+    /// Charging zones.
+    pub chargers: Vec<Charger>,
 }
 
 #[derive(Deserialize)]
@@ -86,6 +99,7 @@ impl World {
             maps: vec![map],
             moving: vec![],
             beacons: vec![],
+            chargers: vec![],
         }
     }
 
@@ -167,11 +181,21 @@ impl World {
                 color: b.color.clone(),
             })
             .collect();
+        let chargers = spec
+            .chargers
+            .iter()
+            .map(|c| Charger {
+                centre: v(c.center),
+                radius: c.radius,
+                power: c.power,
+            })
+            .collect();
         World {
             statics: ShapeGrid::new(shapes, SHAPE_CELL),
             maps,
             moving,
             beacons,
+            chargers,
             spec,
         }
     }
@@ -211,6 +235,7 @@ impl World {
         pts.extend(self.maps.iter().flat_map(|m| m.corners()));
         pts.extend(self.moving.iter().flat_map(|m| m.path.iter().copied()));
         pts.extend(self.beacons.iter().map(|b| b.centre));
+        pts.extend(self.chargers.iter().map(|c| c.centre));
         if pts.is_empty() {
             return (Vec2::new(-1.0, -1.0), Vec2::new(1.0, 1.0));
         }

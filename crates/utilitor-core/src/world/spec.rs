@@ -10,6 +10,7 @@
 //!   maps:     [{file: office.yaml}]         # ROS map_server YAML, relative to this file
 //!   moving:   [{circle: {radius: 0.3}, path: [[-3, 0], [3, 0]], speed: 0.5, mode: bounce}]
 //!   beacons:  [{center: [4, 4], color: red}] # for the colour-blob camera
+//!   chargers: [{center: [-4, 4], radius: 0.5, power: 100}] # W, for battery drives
 //! ```
 
 use serde::Deserialize;
@@ -45,6 +46,31 @@ pub struct WorldSpec {
     /// Coloured beacons the camera sees.
     #[serde(default)]
     pub beacons: Vec<BeaconSpec>,
+    /// Zones where a robot's battery charges.
+    #[serde(default)]
+    pub chargers: Vec<ChargerSpec>,
+}
+
+/// A charging zone: a robot whose axle centre is inside charges at `power`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChargerSpec {
+    /// Centre, m.
+    pub center: [f64; 2],
+    /// Radius, m.
+    #[serde(default = "charger_radius")]
+    pub radius: f64,
+    /// Charging power, W.
+    #[serde(default = "charger_power")]
+    pub power: f64,
+}
+
+fn charger_radius() -> f64 {
+    0.5
+}
+
+fn charger_power() -> f64 {
+    100.0
 }
 
 /// A wall from one point to another.
@@ -244,6 +270,11 @@ impl Validate for WorldSpec {
                 c.fail("path", "needs at least one waypoint");
             }
             c.non_negative("speed", m.speed);
+        });
+        each(path, issues, "chargers", &self.chargers, |c, ch| {
+            points_finite(c, "center", &[ch.center]);
+            c.positive("radius", ch.radius);
+            c.non_negative("power", ch.power);
         });
         each(path, issues, "beacons", &self.beacons, |c, b| {
             points_finite(c, "center", &[b.center]);

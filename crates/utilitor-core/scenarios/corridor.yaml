@@ -1,0 +1,1 @@
+scenario: {name: corridor, duration: 1}

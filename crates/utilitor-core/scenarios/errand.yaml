@@ -1,0 +1,73 @@
+# The paper's example, §3.1: the robot heads for a goal when an obstacle crosses its path and, at
+# the same time, its battery runs low. The `errand` script takes it to the goal; when the battery
+# falls below 20 % the higher-priority `recharge` script pre-empts it, docks at the charger and
+# charges to 95 %; then `recharge` finishes and the errand resumes where it was.
+scenario:
+  name: errand
+  description: to a goal past a crossing obstacle; a low battery makes `recharge` take over, then the errand resumes
+  duration: 90
+  seed: 1
+  control_period: 0.05
+
+world:
+  bounds: [-7, -4, 7, 4]
+  boxes:
+    - {center: [-2.5, -1.8], size: [1.0, 1.6]}
+    - {center: [3.6, -2.6], size: [1.2, 1.0]}
+  circles:
+    - {center: [2.0, -1.5], radius: 0.35}
+  moving:
+    - {circle: {radius: 0.3}, path: [[0.5, -3.3], [0.5, 3.3]], speed: 0.35, mode: bounce}
+  chargers:
+    - {center: [-4.5, 3.0], radius: 0.5, power: 120}
+
+robots:
+  - name: ivwan
+    robot:
+      preset: pioneer-p3dx
+      sensors:
+        - {name: ring, type: sonar_array, array: pioneer-p3dx-16, critical_angle: 0.6, noise: {std: 0.005, std_per_m: 0.005}}
+        - {name: bump, type: bumper}
+    pose: [-6.0, 0.0, 0.0]
+    goals: [[6.0, 0.0]]
+    behaviour:
+      stimuli:
+        - {name: front, min: [ring_2, ring_3, ring_4, ring_5]}
+        - {name: left, min: [ring_0, ring_1]}
+        - {name: right, min: [ring_6, ring_7]}
+      patterns:
+        # translate: cruise, slow down near obstacles (Fig. 4), head for targets
+        - {name: slow, stimulus: front, dof: translate, level: environment,
+           response: {points: [[0.35, -0.1], [0.8, 0.0], [2.0, 0.6]]}, utility: {points: [[0.35, 1.0], [1.6, 0.0]]}}
+        - {name: cruise, stimulus: front, dof: translate, level: environment,
+           response: {constant: 0.6}, utility: {constant: 0.25}}
+        - {name: approach_goal, stimulus: goal_distance, dof: translate, level: universe,
+           response: {points: [[0.0, 0.0], [0.3, 0.1], [2.0, 0.7]]}, utility: {constant: 0.4}}
+        - {name: approach_charger, stimulus: charger_distance, dof: translate, level: self,
+           response: {points: [[0.0, 0.0], [0.15, 0.0], [1.5, 0.6]]}, utility: {constant: 0.5}}
+        - {name: hold, stimulus: charging, dof: translate, level: self,
+           response: {constant: 0.0}, utility: {constant: 1.0}}
+        # rotate: keep away from the nearer side, escape what is ahead, face the target
+        - {name: avoid_left, stimulus: left, dof: rotate, level: environment,
+           response: {points: [[0.3, -0.8], [1.0, 0.0]]}, utility: {points: [[0.3, 1.0], [1.0, 0.0]]}}
+        - {name: avoid_right, stimulus: right, dof: rotate, level: environment,
+           response: {points: [[0.3, 0.8], [1.0, 0.0]]}, utility: {points: [[0.3, 1.0], [1.0, 0.0]]}}
+        - {name: escape, stimulus: front, dof: rotate, level: environment,
+           response: {constant: 0.9}, utility: {points: [[0.35, 1.0], [1.0, 0.0]]}}
+        - {name: face_goal, stimulus: goal_bearing, dof: rotate, level: universe,
+           response: {linear: {from: [-1.0, -0.7], to: [1.0, 0.7]}}, utility: {constant: 0.5}}
+        - {name: face_charger, stimulus: charger_bearing, dof: rotate, level: self,
+           response: {linear: {from: [-1.0, -0.7], to: [1.0, 0.7]}}, utility: {constant: 0.6}}
+        - {name: meander, stimulus: wander, dof: rotate, level: environment,
+           response: {linear: {from: [-1.0, -0.4], to: [1.0, 0.4]}}, utility: {constant: 0.2}}
+      packets:
+        - {name: wander, patterns: [cruise, slow, avoid_left, avoid_right, escape, meander]}
+        - {name: go_to_goal, patterns: [approach_goal, slow, avoid_left, avoid_right, escape, face_goal], post: goals_left == 0}
+        - {name: go_to_charger, patterns: [approach_charger, slow, avoid_left, avoid_right, escape, face_charger], post: charger_distance < 0.3}
+        - {name: charge, patterns: [hold], pre: charging, post: battery > 0.95}
+      scripts:
+        - {name: default, packets: [wander]}
+        - {name: errand, packets: [go_to_goal], trigger: goals_left > 0, priority: 1}
+        - {name: recharge, packets: [go_to_charger, charge], trigger: battery < 0.2, priority: 2}
+      drives:
+        - {name: battery, type: battery, capacity: 1.0, initial: 0.25, idle_power: 20}

@@ -1,0 +1,1 @@
+scenario: {name: u-trap, duration: 1}

@@ -1,0 +1,1 @@
+scenario: {name: wander, duration: 1}

@@ -1,0 +1,167 @@
+//! [`Controller`]: one robot's behaviour, compiled — the stimulus table, the patterns, the
+//! sequencer of scripts and packets, the drives and the actuation — and what it decides each
+//! control period.
+//!
+//! Each period: the caller fills the built-in stimuli and the drives; the controller computes
+//! the defined stimuli in order, updates the scripts (which may activate and retire packets),
+//! evaluates the patterns of the active packet, synthesises each degree of freedom
+//! (eqs. 10–12) and turns the resultants into motor voltages.
+
+use super::actuation::{voltage_mode, Mode, VelocityLoops};
+use super::condition::Expr;
+use super::drive::DriveSpec;
+use super::pattern::{Dof, PatternSpec};
+use super::script::{Change, Sequencer};
+use super::stimulus::Combine;
+use super::synthesis::{synthesize, Resultant, Utilitor};
+use crate::robot::Voltages;
+
+/// How a pattern gets its utilitor.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PatternKind {
+    /// From its curves and the stimulus at this index.
+    Curves(PatternSpec, usize),
+    /// From a callback.
+    External,
+}
+
+/// A compiled pattern.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pattern {
+    /// Name.
+    pub name: String,
+    /// Degree of freedom.
+    pub dof: Dof,
+    /// Its active flag.
+    pub enabled: bool,
+    /// Where its utilitor comes from.
+    pub kind: PatternKind,
+}
+
+/// Something outside the core that computes stimuli and patterns (Python callbacks).
+pub trait Callbacks: Sync {
+    /// The value of external stimulus `name` of robot `robot` at time `t`; `values` holds the
+    /// table so far, named by `names`.
+    fn stimulus(&self, robot: usize, name: &str, t: f64, names: &[String], values: &[f64]) -> f64;
+    /// The (response, utility) of external pattern `name`.
+    fn pattern(&self, robot: usize, name: &str, t: f64, names: &[String], values: &[f64]) -> (f64, f64);
+}
+
+/// What the controller decided for one period.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Decision {
+    /// Each pattern's utilitor; `None` when it is not active.
+    pub utilitors: Vec<Option<Utilitor>>,
+    /// The resultant of each degree of freedom, in the order of [`Dof::ALL`].
+    pub resultants: [Resultant; 2],
+    /// The commanded voltages.
+    pub voltages: Voltages,
+    /// Scripts pushed and popped, packets activated and retired, in order.
+    pub changes: Vec<Change>,
+}
+
+/// A robot's compiled behaviour and its state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Controller {
+    /// Every stimulus name: built-ins, then drives, then defined stimuli.
+    pub names: Vec<String>,
+    /// How many leading names are built in (filled by the caller).
+    pub builtins: usize,
+    /// The drives (their levels follow the built-ins in the table).
+    pub drives: Vec<(DriveSpec, Option<Expr>)>,
+    /// Drive levels.
+    pub levels: Vec<f64>,
+    /// The defined stimuli, after the drives.
+    pub defined: Vec<Combine>,
+    /// The patterns.
+    pub patterns: Vec<Pattern>,
+    /// Per packet: its patterns.
+    pub packet_patterns: Vec<Vec<usize>>,
+    /// Packet and script names.
+    pub packet_names: Vec<String>,
+    /// Script names.
+    pub script_names: Vec<String>,
+    /// Scripts and packets in motion.
+    pub sequencer: Sequencer,
+    /// Actuation.
+    pub mode: Mode,
+    /// Velocity-mode loops.
+    pub loops: VelocityLoops,
+}
+
+impl Controller {
+    /// Fills the drives and the defined stimuli into `values` (whose built-ins are set).
+    pub fn complete(&self, values: &mut [f64], robot: usize, t: f64, callbacks: Option<&dyn Callbacks>) {
+        let d0 = self.builtins;
+        values[d0..d0 + self.levels.len()].copy_from_slice(&self.levels);
+        let s0 = d0 + self.levels.len();
+        for (k, c) in self.defined.iter().enumerate() {
+            values[s0 + k] = match (c, callbacks) {
+                (Combine::External, Some(cb)) => {
+                    cb.stimulus(robot, &self.names[s0 + k], t, &self.names[..s0 + k], &values[..s0 + k])
+                }
+                _ => c.eval(values),
+            };
+        }
+    }
+
+    /// One period: scripts, patterns, synthesis, volts. `values` is the full table.
+    #[allow(clippy::too_many_arguments, reason = "one period's inputs")]
+    pub fn decide(
+        &mut self,
+        values: &[f64],
+        robot: usize,
+        t: f64,
+        dt: f64,
+        wheels: (f64, f64),
+        max_voltage: f64,
+        callbacks: Option<&dyn Callbacks>,
+    ) -> Decision {
+        let mut changes = Vec::new();
+        self.sequencer.update(values, &mut changes);
+        let active: &[usize] = self.sequencer.active_packet().map_or(&[], |p| &self.packet_patterns[p]);
+        let utilitors: Vec<Option<Utilitor>> = self
+            .patterns
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                (p.enabled && active.contains(&i)).then(|| match (&p.kind, callbacks) {
+                    (PatternKind::Curves(spec, s), _) => spec.utilitor(values[*s]),
+                    (PatternKind::External, Some(cb)) => {
+                        let (r, u) = cb.pattern(robot, &p.name, t, &self.names, values);
+                        Utilitor::new(r, u)
+                    }
+                    (PatternKind::External, None) => Utilitor::default(),
+                })
+            })
+            .collect();
+        let resultants = Dof::ALL.map(|dof| {
+            synthesize(
+                self.patterns
+                    .iter()
+                    .zip(&utilitors)
+                    .filter(|(p, _)| p.dof == dof)
+                    .filter_map(|(_, u)| *u),
+            )
+        });
+        let (rt, rr) = (resultants[0].utilitor.response, resultants[1].utilitor.response);
+        let voltages = match self.mode {
+            Mode::Voltage => voltage_mode(rt, rr, max_voltage),
+            Mode::Velocity => self.loops.step(rt, rr, wheels, dt),
+        };
+        Decision {
+            utilitors,
+            resultants,
+            voltages,
+            changes,
+        }
+    }
+
+    /// Advances the drives over `dt` with the energy the motors drew (J) and the charging power (W).
+    pub fn update_drives(&mut self, values: &[f64], dt: f64, energy_j: f64, charge_w: f64) {
+        for (level, (spec, reset)) in self.levels.iter_mut().zip(&self.drives) {
+            let reset = reset.as_ref().is_some_and(|e| e.holds(values));
+            *level = spec.step(*level, dt, energy_j, charge_w, reset);
+        }
+    }
+}

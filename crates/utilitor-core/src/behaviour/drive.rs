@@ -1,0 +1,93 @@
+//! Drives: internal state that motivates behaviour, usable as stimuli and in conditions.
+//!
+//! - `type: battery`: the state of charge in [0, 1]. It falls with the energy the motors draw,
+//!   ∫ΣE·i dt (signed: braking against the supply returns energy), plus `idle_power` W for the
+//!   electronics, out of `capacity` Wh; on a charger it rises at the charger's power. Starts at
+//!   `initial`.
+//! - `type: level`: rises at `rate` per second from `initial`, clamped to [0, 1], and returns to
+//!   0 whenever its `reset` condition holds (hunger, boredom, curiosity).
+
+use serde::Deserialize;
+
+use crate::scenario::{Check, FieldPath, Issue, Validate};
+
+/// Which kind of drive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DriveKind {
+    /// Energy store.
+    Battery,
+    /// A level that rises with time.
+    Level,
+}
+
+/// A drive as written.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    /// Its name, the stimulus it is.
+    pub name: String,
+    /// `battery` or `level`.
+    #[serde(rename = "type")]
+    pub kind: DriveKind,
+    /// Battery: capacity, Wh.
+    #[serde(default)]
+    pub capacity: Option<f64>,
+    /// Battery: power of the electronics, W.
+    #[serde(default)]
+    pub idle_power: f64,
+    /// Starting level in [0, 1] (battery: 1, level: 0).
+    #[serde(default)]
+    pub initial: Option<f64>,
+    /// Level: rise per second.
+    #[serde(default)]
+    pub rate: f64,
+    /// Level: condition that resets it to 0.
+    #[serde(default)]
+    pub reset: Option<String>,
+}
+
+impl Validate for DriveSpec {
+    fn validate(&self, path: &FieldPath, issues: &mut Vec<Issue>) {
+        let mut c = Check::new(path, issues);
+        if let Some(i) = self.initial {
+            c.within("initial", i, 0.0, 1.0);
+        }
+        c.non_negative("idle_power", self.idle_power);
+        c.finite("rate", self.rate);
+        match self.kind {
+            DriveKind::Battery => match self.capacity {
+                Some(cap) => c.positive("capacity", cap),
+                None => c.fail("capacity", "a battery needs `capacity:` in Wh"),
+            },
+            DriveKind::Level => {
+                if self.capacity.is_some() {
+                    c.fail("capacity", "only a battery has a capacity");
+                }
+            }
+        }
+    }
+}
+
+impl DriveSpec {
+    /// The starting level.
+    pub fn start(&self) -> f64 {
+        self.initial.unwrap_or(match self.kind {
+            DriveKind::Battery => 1.0,
+            DriveKind::Level => 0.0,
+        })
+    }
+
+    /// The level after `dt` s. `energy_j` is what the motors drew meanwhile (J), `charge_w` the
+    /// charging power (W, 0 off a charger), `reset` whether the reset condition holds.
+    pub fn step(&self, level: f64, dt: f64, energy_j: f64, charge_w: f64, reset: bool) -> f64 {
+        match self.kind {
+            DriveKind::Battery => {
+                let capacity_j = self.capacity.unwrap_or(1.0) * 3600.0;
+                (level - (energy_j + self.idle_power * dt - charge_w * dt) / capacity_j).clamp(0.0, 1.0)
+            }
+            DriveKind::Level if reset => 0.0,
+            DriveKind::Level => (level + self.rate * dt).clamp(0.0, 1.0),
+        }
+    }
+}

@@ -1,0 +1,435 @@
+//! The `behaviour:` section of a robot in a scenario: stimuli, patterns, packets, scripts, drives
+//! and actuation, checked as a whole — every name must be known, every condition must parse.
+//!
+//! ```yaml
+//! behaviour:
+//!   stimuli:  [{name: front, min: [front_left, front_right]}]
+//!   patterns: [{name: cruise, stimulus: front, dof: translate, response: {constant: 0.6}, utility: {constant: 0.3}}]
+//!   packets:  [{name: wander, patterns: [cruise]}]
+//!   scripts:  [{name: default, packets: [wander]}]
+//!   drives:   [{name: battery, type: battery, capacity: 20, idle_power: 5}]
+//!   actuation: {mode: voltage}
+//! ```
+
+use serde::Deserialize;
+
+use super::actuation::{ActuationSpec, VelocityLoops};
+use super::condition::{ConditionError, Expr};
+use super::controller::{Controller, Pattern, PatternKind};
+use super::drive::DriveSpec;
+use super::packet::PacketSpec;
+use super::pattern::{Dof, PatternSpec};
+use super::script::{ScriptSpec, Sequencer};
+use super::stimulus::{Combine, StimulusSpec};
+use crate::robot::Robot;
+use crate::scenario::{did_you_mean, Check, Document, FieldPath, Issue, LoadError, Mark, Node, Validate, Value};
+
+/// A pattern entry: curves, or `external: true` for a Python pattern.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExternalPatternSpec {
+    /// Name.
+    pub name: String,
+    /// Degree of freedom.
+    pub dof: Dof,
+    /// Must be true.
+    pub external: bool,
+}
+
+impl Validate for ExternalPatternSpec {
+    fn validate(&self, path: &FieldPath, issues: &mut Vec<Issue>) {
+        if !self.external {
+            Check::new(path, issues).fail(
+                "external",
+                "an external pattern has `external: true`; else give response and utility",
+            );
+        }
+    }
+}
+
+/// The behaviour as written.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BehaviourSpec {
+    /// Stimuli defined from others.
+    #[serde(default)]
+    pub stimuli: Vec<StimulusSpec>,
+    /// Patterns; read separately (curves or external), so only accepted here.
+    #[serde(rename = "patterns")]
+    patterns_key: serde::de::IgnoredAny,
+    /// Packets.
+    pub packets: Vec<PacketSpec>,
+    /// Scripts; one is `default`.
+    pub scripts: Vec<ScriptSpec>,
+    /// Drives.
+    #[serde(default)]
+    pub drives: Vec<DriveSpec>,
+    /// From resultants to volts.
+    #[serde(default)]
+    pub actuation: ActuationSpec,
+}
+
+impl Validate for BehaviourSpec {
+    fn validate(&self, path: &FieldPath, issues: &mut Vec<Issue>) {
+        for (i, d) in self.drives.iter().enumerate() {
+            d.validate(&path.key("drives").index(i), issues);
+        }
+        self.actuation.validate(&path.key("actuation"), issues);
+        let mut c = Check::new(path, issues);
+        if !self.scripts.iter().any(|s| s.name == "default") {
+            c.fail(
+                "scripts",
+                "one script must be called `default`: the one that runs when no other is triggered",
+            );
+        }
+    }
+}
+
+/// The names a behaviour may use, and where a condition's column lands in the file.
+struct Names<'a> {
+    doc: &'a Document,
+    names: Vec<String>,
+    issues: Vec<Issue>,
+}
+
+impl Names<'_> {
+    fn index(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    fn unknown(&self, what: &str, name: &str, pool: &[String]) -> String {
+        let hint = did_you_mean(name, pool.iter().map(String::as_str))
+            .map(|n| format!(" (did you mean '{n}'?)"))
+            .unwrap_or_default();
+        format!("unknown {what} '{name}'{hint}")
+    }
+
+    /// Resolves stimulus names in a list at `path`.
+    fn resolve_all(&mut self, list: &[String], path: &FieldPath) -> Vec<usize> {
+        let mut out = Vec::new();
+        for (i, n) in list.iter().enumerate() {
+            match self.index(n) {
+                Some(k) => out.push(k),
+                None => {
+                    let msg = self.unknown("stimulus", n, &self.names);
+                    self.issues.push(Issue::at(path.index(i), msg));
+                }
+            }
+        }
+        out
+    }
+
+    /// Parses the condition at `path` (text `text`).
+    fn condition(&mut self, text: &str, path: &FieldPath) -> Option<Expr> {
+        let names = &self.names;
+        let mut resolve = |n: &str, col: usize| {
+            names.iter().position(|k| k == n).ok_or_else(|| {
+                let hint = did_you_mean(n, names.iter().map(String::as_str))
+                    .map(|m| format!(" (did you mean '{m}'?)"))
+                    .unwrap_or_default();
+                ConditionError {
+                    col,
+                    message: format!("unknown stimulus '{n}'{hint}"),
+                }
+            })
+        };
+        match Expr::parse(text, &mut resolve) {
+            Ok(e) => Some(e),
+            Err(e) => {
+                let mark = self.doc.node(path).map(|node| {
+                    let quoted = matches!(node.value, Value::Scalar { plain: false, .. });
+                    Mark {
+                        line: node.mark.line,
+                        col: node.mark.col + e.col - 1 + usize::from(quoted),
+                    }
+                });
+                self.issues.push(Issue {
+                    path: path.clone(),
+                    mark,
+                    message: e.message,
+                });
+                None
+            }
+        }
+    }
+}
+
+fn read_patterns(
+    doc: &Document,
+    node: Option<&Node>,
+    path: &FieldPath,
+    issues: &mut Vec<Issue>,
+) -> Vec<Result<PatternSpec, ExternalPatternSpec>> {
+    let Some(Node {
+        value: Value::Seq(items),
+        ..
+    }) = node
+    else {
+        issues.push(Issue::at(path.clone(), "expected a list of patterns"));
+        return vec![];
+    };
+    let mut out = Vec::new();
+    for (i, item) in items.iter().enumerate() {
+        let p = path.index(i);
+        let read = if item.get("external").is_some() {
+            doc.read::<ExternalPatternSpec>(item, &p).map(Err)
+        } else {
+            doc.read::<PatternSpec>(item, &p).map(Ok)
+        };
+        match read {
+            Ok(spec) => out.push(spec),
+            Err(LoadError::Invalid { issues: mut found, .. }) => issues.append(&mut found),
+            Err(other) => issues.push(Issue::at(p, other.to_string())),
+        }
+    }
+    out
+}
+
+fn duplicates<'a>(names: impl Iterator<Item = &'a str>, path: &FieldPath, issues: &mut Vec<Issue>) {
+    let names: Vec<&str> = names.collect();
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            issues.push(Issue::at(
+                path.index(i).key("name"),
+                format!("'{n}' is defined twice: names must be unique"),
+            ));
+        }
+    }
+}
+
+/// Reads and compiles the behaviour at `path` of `doc` for `robot`, whose built-in stimuli are
+/// `builtins` (the engine fills them in this order).
+pub fn compile(
+    doc: &Document,
+    node: &Node,
+    path: &FieldPath,
+    robot: &Robot,
+    builtins: Vec<String>,
+) -> Result<Controller, LoadError> {
+    let spec: BehaviourSpec = doc.read(node, path)?;
+    let mut issues = Vec::new();
+    let patterns = read_patterns(doc, node.get("patterns"), &path.key("patterns"), &mut issues);
+    let builtin_count = builtins.len();
+    let mut n = Names {
+        doc,
+        names: builtins,
+        issues: Vec::new(),
+    };
+    duplicates(
+        spec.stimuli.iter().map(|s| s.name.as_str()),
+        &path.key("stimuli"),
+        &mut issues,
+    );
+    duplicates(
+        spec.drives.iter().map(|s| s.name.as_str()),
+        &path.key("drives"),
+        &mut issues,
+    );
+    duplicates(
+        spec.packets.iter().map(|s| s.name.as_str()),
+        &path.key("packets"),
+        &mut issues,
+    );
+    duplicates(
+        spec.scripts.iter().map(|s| s.name.as_str()),
+        &path.key("scripts"),
+        &mut issues,
+    );
+    let pattern_names: Vec<String> = patterns
+        .iter()
+        .map(|p| p.as_ref().map_or_else(|e| e.name.clone(), |s| s.name.clone()))
+        .collect();
+    duplicates(
+        pattern_names.iter().map(String::as_str),
+        &path.key("patterns"),
+        &mut issues,
+    );
+    for d in &spec.drives {
+        if n.index(&d.name).is_some() {
+            issues.push(Issue::at(
+                path.key("drives"),
+                format!("drive '{}' has the name of a built-in stimulus", d.name),
+            ));
+        }
+        n.names.push(d.name.clone());
+    }
+    // Defined stimuli, in order: each may use the built-ins, the drives and those before it.
+    let mut defined = Vec::new();
+    for (i, s) in spec.stimuli.iter().enumerate() {
+        let p = path.key("stimuli").index(i);
+        let kinds = [
+            s.min.is_some(),
+            s.max.is_some(),
+            s.mean.is_some(),
+            s.balance.is_some(),
+            s.difference.is_some(),
+            s.external,
+        ];
+        if kinds.iter().filter(|k| **k).count() != 1 {
+            n.issues.push(Issue::at(
+                p.key("name"),
+                "give exactly one of min, max, mean, balance, difference, external: true",
+            ));
+            n.names.push(s.name.clone());
+            defined.push(Combine::External);
+            continue;
+        }
+        let c = if let Some(l) = &s.min {
+            Combine::Min(n.resolve_all(l, &p.key("min")))
+        } else if let Some(l) = &s.max {
+            Combine::Max(n.resolve_all(l, &p.key("max")))
+        } else if let Some(l) = &s.mean {
+            Combine::Mean(n.resolve_all(l, &p.key("mean")))
+        } else if let Some(b) = &s.balance {
+            Combine::Balance(
+                n.resolve_all(&b.left, &p.key("balance").key("left")),
+                n.resolve_all(&b.right, &p.key("balance").key("right")),
+            )
+        } else if let Some([a, b]) = &s.difference {
+            let ix = n.resolve_all(&[a.clone(), b.clone()], &p.key("difference"));
+            if ix.len() == 2 {
+                Combine::Difference(ix[0], ix[1])
+            } else {
+                Combine::External
+            }
+        } else {
+            Combine::External
+        };
+        if n.index(&s.name).is_some() {
+            n.issues
+                .push(Issue::at(p.key("name"), format!("'{}' is already a stimulus", s.name)));
+        }
+        n.names.push(s.name.clone());
+        defined.push(c);
+    }
+    // Patterns.
+    let mut compiled = Vec::new();
+    for (i, p) in patterns.into_iter().enumerate() {
+        compiled.push(match p {
+            Ok(spec) => {
+                let s = n.index(&spec.stimulus).unwrap_or_else(|| {
+                    let msg = n.unknown("stimulus", &spec.stimulus, &n.names);
+                    n.issues
+                        .push(Issue::at(path.key("patterns").index(i).key("stimulus"), msg));
+                    0
+                });
+                Pattern {
+                    name: spec.name.clone(),
+                    dof: spec.dof,
+                    enabled: spec.active,
+                    kind: PatternKind::Curves(spec, s),
+                }
+            }
+            Err(ext) => Pattern {
+                name: ext.name,
+                dof: ext.dof,
+                enabled: ext.external,
+                kind: PatternKind::External,
+            },
+        });
+    }
+    // Packets: patterns by name, conditions.
+    let mut packet_patterns = Vec::new();
+    let mut packets = Vec::new();
+    for (i, pk) in spec.packets.iter().enumerate() {
+        let p = path.key("packets").index(i);
+        let mut members = Vec::new();
+        for (j, name) in pk.patterns.iter().enumerate() {
+            match pattern_names.iter().position(|q| q == name) {
+                Some(k) => members.push(k),
+                None => {
+                    let msg = n.unknown("pattern", name, &pattern_names);
+                    n.issues.push(Issue::at(p.key("patterns").index(j), msg));
+                }
+            }
+        }
+        packet_patterns.push(members);
+        let pre = n.condition(&pk.pre, &p.key("pre"));
+        let post = n.condition(&pk.post, &p.key("post"));
+        packets.push((pre.unwrap_or(Expr::Num(0.0)), post.unwrap_or(Expr::Num(0.0))));
+    }
+    let packet_names: Vec<String> = spec.packets.iter().map(|p| p.name.clone()).collect();
+    // Scripts.
+    let mut scripts = Vec::new();
+    for (i, sc) in spec.scripts.iter().enumerate() {
+        let p = path.key("scripts").index(i);
+        let mut members = Vec::new();
+        for (j, name) in sc.packets.iter().enumerate() {
+            match packet_names.iter().position(|q| q == name) {
+                Some(k) => members.push(k),
+                None => {
+                    let msg = n.unknown("packet", name, &packet_names);
+                    n.issues.push(Issue::at(p.key("packets").index(j), msg));
+                }
+            }
+        }
+        if members.is_empty() && sc.packets.is_empty() {
+            n.issues
+                .push(Issue::at(p.key("packets"), "a script needs at least one packet"));
+        }
+        let trigger = match (&sc.trigger, sc.name == "default") {
+            (Some(_), true) => {
+                n.issues.push(Issue::at(
+                    p.key("trigger"),
+                    "the default script has no trigger: it runs whenever no other does",
+                ));
+                None
+            }
+            (None, false) => {
+                n.issues.push(Issue::at(
+                    p.key("name"),
+                    format!("script '{}' needs a `trigger:` condition", sc.name),
+                ));
+                None
+            }
+            (Some(text), false) => n.condition(text, &p.key("trigger")),
+            (None, true) => None,
+        };
+        scripts.push((members, trigger, sc.priority));
+    }
+    let mut drives = Vec::new();
+    for (i, d) in spec.drives.iter().enumerate() {
+        let reset = d
+            .reset
+            .as_ref()
+            .and_then(|text| n.condition(text, &path.key("drives").index(i).key("reset")));
+        drives.push((d.clone(), reset));
+    }
+    issues.append(&mut n.issues);
+    if !issues.is_empty() {
+        return Err(doc.invalid(issues));
+    }
+    let default = spec
+        .scripts
+        .iter()
+        .position(|s| s.name == "default")
+        .expect("validated");
+    let (r, d) = (robot.spec.wheel_radius, robot.spec.wheel_separation);
+    let kb = robot.motor.back_emf_constant;
+    let a = &spec.actuation;
+    let max_speed = a.max_speed.unwrap_or(robot.top_speed());
+    let loops = VelocityLoops {
+        max_speed,
+        max_yaw_rate: a.max_yaw_rate.unwrap_or(2.0 * max_speed / d),
+        kp: a.kp.unwrap_or(kb),
+        ki: a.ki.unwrap_or(5.0 * kb),
+        kb,
+        geometry: (r, d),
+        max_voltage: robot.driver.max_voltage,
+        integral: (0.0, 0.0),
+    };
+    Ok(Controller {
+        levels: spec.drives.iter().map(DriveSpec::start).collect(),
+        names: n.names,
+        builtins: builtin_count,
+        drives,
+        defined,
+        patterns: compiled,
+        packet_patterns,
+        packet_names,
+        script_names: spec.scripts.iter().map(|s| s.name.clone()).collect(),
+        sequencer: Sequencer::new(scripts, packets, default),
+        mode: a.mode,
+        loops,
+    })
+}

@@ -1,0 +1,294 @@
+//! Scenario files: one run — its clock, its world and its robots with their behaviours.
+//!
+//! ```yaml
+//! scenario: {name: errand, duration: 120, seed: 1, control_period: 0.05, dt: 0.001}
+//! world: {bounds: [-5, -5, 5, 5], chargers: [{center: [-4, 4]}]}   # or a path, or builtin:NAME
+//! robots:
+//!   - name: ivwan
+//!     robot: {preset: pioneer-p3dx, sensors: [...]}                # or a path to a robot file
+//!     pose: [0, 0, 0]                                              # of G: x, y, φ
+//!     goals: [[4, 0]]
+//!     behaviour: {patterns: [...], packets: [...], scripts: [...]} # or a path to a behaviour file
+//! ```
+//! Relative paths resolve from the scenario file. Built-in scenarios are named `builtin:NAME`;
+//! their maps and robots are named too (`builtin:turtlebot3_world`, presets), so a copy saved
+//! anywhere runs unchanged.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::behaviour::spec::compile;
+use crate::behaviour::stimulus::{builtins, Builtin};
+use crate::behaviour::Controller;
+use crate::math::{Pose, Vec2};
+use crate::robot::{Robot, RobotSpec};
+use crate::scenario::{did_you_mean, Check, Document, FieldPath, Issue, LoadError, Node, Validate, Value};
+use crate::sim::Timing;
+use crate::world::World;
+
+/// A built-in scenario: (name, one-line summary, file).
+pub const BUILTIN: [(&str, &str, &str); 4] = [
+    ("wander", "The default script: wander and avoid obstacles in the TurtleBot3 world map", include_str!("../../scenarios/wander.yaml")),
+    (
+        "errand",
+        "The paper's example: to a goal past a crossing obstacle; the battery runs low, `recharge` docks, the errand resumes",
+        include_str!("../../scenarios/errand.yaml"),
+    ),
+    ("corridor", "Follow a corridor with bends, centred by the side sonars, to its far end", include_str!("../../scenarios/corridor.yaml")),
+    (
+        "u-trap",
+        "A U-shaped trap: a purely reactive controller stays in the local minimum the paper warns of",
+        include_str!("../../scenarios/u-trap.yaml"),
+    ),
+];
+
+/// The `scenario:` mapping.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioMeta {
+    /// Name.
+    pub name: String,
+    /// What it shows.
+    #[serde(default)]
+    pub description: String,
+    /// Simulated time, s.
+    pub duration: f64,
+    /// Seed of every random draw.
+    #[serde(default)]
+    pub seed: u64,
+    /// Control period T, s.
+    #[serde(default = "period")]
+    pub control_period: f64,
+    /// Largest integration step, s.
+    #[serde(default = "step")]
+    pub dt: f64,
+}
+
+fn period() -> f64 {
+    0.05
+}
+
+fn step() -> f64 {
+    0.001
+}
+
+impl Validate for ScenarioMeta {
+    fn validate(&self, path: &FieldPath, issues: &mut Vec<Issue>) {
+        let mut c = Check::new(path, issues);
+        c.positive("duration", self.duration);
+        c.positive("control_period", self.control_period);
+        c.positive("dt", self.dt);
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    scenario: ScenarioMeta,
+    #[allow(dead_code, reason = "read by World::from_node or World::load")]
+    world: serde::de::IgnoredAny,
+    #[allow(dead_code, reason = "read entry by entry")]
+    robots: Vec<serde::de::IgnoredAny>,
+}
+
+impl Validate for ScenarioFile {
+    fn validate(&self, path: &FieldPath, issues: &mut Vec<Issue>) {
+        self.scenario.validate(&path.key("scenario"), issues);
+    }
+}
+
+/// One entry of `robots:`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotEntry {
+    #[serde(default)]
+    name: Option<String>,
+    #[allow(dead_code, reason = "read by RobotSpec")]
+    robot: serde::de::IgnoredAny,
+    pose: [f64; 3],
+    #[serde(default)]
+    goals: Vec<[f64; 2]>,
+    #[serde(default = "tolerance")]
+    goal_tolerance: f64,
+    #[allow(dead_code, reason = "read by behaviour::spec::compile")]
+    behaviour: serde::de::IgnoredAny,
+}
+
+fn tolerance() -> f64 {
+    0.3
+}
+
+impl Validate for RobotEntry {
+    fn validate(&self, path: &FieldPath, issues: &mut Vec<Issue>) {
+        let mut c = Check::new(path, issues);
+        for v in self.pose {
+            c.finite("pose", v);
+        }
+        for g in self.goals.iter().flatten() {
+            c.finite("goals", *g);
+        }
+        c.positive("goal_tolerance", self.goal_tolerance);
+    }
+}
+
+/// A robot of a scenario, ready to run.
+#[derive(Debug, Clone)]
+pub struct RobotSetup {
+    /// Its name in outputs.
+    pub name: String,
+    /// The robot.
+    pub robot: Robot,
+    /// Start pose of G.
+    pub start: Pose,
+    /// Goals, in order.
+    pub goals: Vec<Vec2>,
+    /// A goal is reached within this distance of B, m.
+    pub goal_tolerance: f64,
+    /// The behaviour.
+    pub controller: Controller,
+    /// The built-in stimuli, in table order.
+    pub builtins: Vec<Builtin>,
+}
+
+/// A loaded scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The `scenario:` settings.
+    pub meta: ScenarioMeta,
+    /// Its clock.
+    pub timing: Timing,
+    /// The world.
+    pub world: World,
+    /// The robots.
+    pub robots: Vec<RobotSetup>,
+    /// The file's name in messages.
+    pub source: String,
+}
+
+/// The text of built-in scenario `name`.
+pub fn builtin_text(name: &str) -> Option<&'static str> {
+    BUILTIN.iter().find(|(n, _, _)| *n == name).map(|(_, _, t)| *t)
+}
+
+/// Where a file named in the scenario is: relative to the scenario's folder.
+fn resolve(doc: &Document, name: &str) -> PathBuf {
+    if name.starts_with("builtin:") {
+        name.into()
+    } else {
+        doc.dir.join(name)
+    }
+}
+
+fn read_path(node: &Node) -> Option<&str> {
+    match &node.value {
+        Value::Scalar { text, .. } => Some(text),
+        _ => None,
+    }
+}
+
+impl Scenario {
+    /// Loads a scenario file, or a built-in (`builtin:NAME`).
+    pub fn load(path: &Path) -> Result<Scenario, LoadError> {
+        let text = path.to_string_lossy();
+        let doc = match text.strip_prefix("builtin:") {
+            Some(name) => match builtin_text(name) {
+                Some(t) => Document::from_text(&text, t, PathBuf::new())?,
+                None => {
+                    let hint = did_you_mean(name, BUILTIN.map(|b| b.0))
+                        .map(|n| format!(" (did you mean '{n}'?)"))
+                        .unwrap_or_default();
+                    return Err(LoadError::single(
+                        text.as_ref(),
+                        Issue::at(
+                            FieldPath::root(),
+                            format!("no such built-in scenario{hint}; `utilitor scenarios` lists them"),
+                        ),
+                    ));
+                }
+            },
+            None => Document::from_file(path)?,
+        };
+        Self::from_document(&doc)
+    }
+
+    /// Reads a parsed scenario file.
+    pub fn from_document(doc: &Document) -> Result<Scenario, LoadError> {
+        let file: ScenarioFile = doc.read(&doc.root, &FieldPath::root())?;
+        let meta = file.scenario;
+        let world_node = doc.root.get("world").expect("ScenarioFile requires `world`");
+        let world_path = FieldPath::root().key("world");
+        let world = match read_path(world_node) {
+            Some(name) => World::load(&resolve(doc, name)).map_err(|e| match e {
+                LoadError::NotFound { file } => doc.invalid(vec![Issue::at(
+                    world_path.clone(),
+                    format!("no such world file '{}'", file.display()),
+                )]),
+                other => other,
+            })?,
+            None => World::from_node(doc, world_node, &world_path)?,
+        };
+        let Some(Node {
+            value: Value::Seq(entries),
+            ..
+        }) = doc.root.get("robots")
+        else {
+            unreachable!("read as a list")
+        };
+        if entries.is_empty() {
+            return Err(doc.invalid(vec![Issue::at(
+                FieldPath::root().key("robots"),
+                "a scenario needs at least one robot",
+            )]));
+        }
+        let mut robots = Vec::new();
+        for (i, node) in entries.iter().enumerate() {
+            let path = FieldPath::root().key("robots").index(i);
+            let entry: RobotEntry = doc.read(node, &path)?;
+            let robot_node = node.get("robot").expect("RobotEntry requires `robot`");
+            let spec = match read_path(robot_node) {
+                Some(name) => RobotSpec::load(&resolve(doc, name))?,
+                None => RobotSpec::from_node(doc, robot_node, &path.key("robot"))?,
+            };
+            let robot = Robot::new(spec);
+            let layout = builtins(&robot, &world);
+            let names: Vec<String> = layout.iter().map(|(n, _)| n.clone()).collect();
+            let behaviour_node = node.get("behaviour").expect("RobotEntry requires `behaviour`");
+            let controller = match read_path(behaviour_node) {
+                Some(name) => {
+                    let bdoc = Document::from_file(&resolve(doc, name))?;
+                    let inner = bdoc.root.get("behaviour").ok_or_else(|| {
+                        bdoc.invalid(vec![Issue::at(
+                            FieldPath::root(),
+                            "a behaviour file has one top-level key, `behaviour:`",
+                        )])
+                    })?;
+                    compile(&bdoc, inner, &FieldPath::root().key("behaviour"), &robot, names)?
+                }
+                None => compile(doc, behaviour_node, &path.key("behaviour"), &robot, names)?,
+            };
+            let [x, y, phi] = entry.pose;
+            let name = entry.name.unwrap_or_else(|| robot.spec.name.clone());
+            robots.push(RobotSetup {
+                name,
+                start: Pose::new(x, y, phi),
+                goals: entry.goals.iter().map(|g| Vec2::new(g[0], g[1])).collect(),
+                goal_tolerance: entry.goal_tolerance,
+                controller,
+                builtins: layout.into_iter().map(|(_, b)| b).collect(),
+                robot,
+            });
+        }
+        let timing = Timing {
+            dt: meta.dt,
+            control_period: meta.control_period,
+        };
+        Ok(Scenario {
+            meta,
+            timing,
+            world,
+            robots,
+            source: doc.name.clone(),
+        })
+    }
+}

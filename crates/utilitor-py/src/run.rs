@@ -1,0 +1,241 @@
+//! `Scenario` and `run`: scenario files in, each robot's timeline out as numpy columns.
+
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use utilitor_core::behaviour::Callbacks;
+use utilitor_core::sim::{self, Scenario};
+
+use crate::errors::{load_error, run_error};
+
+/// A loaded scenario (see `utilitor.Scenario`).
+#[pyclass(name = "Scenario", module = "utilitor._core", frozen)]
+pub struct PyScenario(pub Scenario);
+
+#[pymethods]
+impl PyScenario {
+    /// Loads a scenario file or `builtin:NAME`.
+    #[staticmethod]
+    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+        Ok(PyScenario(Scenario::load(&path).map_err(load_error)?))
+    }
+
+    /// `{name, description, duration, seed, control_period, dt, robots: [names]}`.
+    fn meta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let m = &self.0.meta;
+        let d = PyDict::new(py);
+        d.set_item("name", &m.name)?;
+        d.set_item("description", &m.description)?;
+        d.set_item("duration", m.duration)?;
+        d.set_item("seed", m.seed)?;
+        d.set_item("control_period", m.control_period)?;
+        d.set_item("dt", m.dt)?;
+        d.set_item(
+            "robots",
+            self.0.robots.iter().map(|r| r.name.clone()).collect::<Vec<_>>(),
+        )?;
+        Ok(d)
+    }
+
+    /// The world of the scenario.
+    fn world(&self) -> crate::world::PyWorld {
+        crate::world::PyWorld(self.0.world.clone())
+    }
+
+    /// Each robot's goals.
+    fn goals(&self) -> Vec<Vec<(f64, f64)>> {
+        self.0
+            .robots
+            .iter()
+            .map(|r| r.goals.iter().map(|g| (g.x, g.y)).collect())
+            .collect()
+    }
+
+    /// Each pattern of robot `robot` as `(name, dof)`.
+    fn pattern_dofs(&self, robot: usize) -> Vec<(String, &'static str)> {
+        self.0.robots.get(robot).map_or(vec![], |r| {
+            r.controller
+                .patterns
+                .iter()
+                .map(|p| (p.name.clone(), p.dof.key()))
+                .collect()
+        })
+    }
+
+    /// Each robot's patterns: `[{name, dof, stimulus, response: [(s, v)…], utility: [(s, v)…]}]`
+    /// sampled over the curve's span, for Fig. 4-style pictures.
+    fn pattern_curves<'py>(&self, py: Python<'py>, robot: usize) -> PyResult<Bound<'py, PyList>> {
+        use utilitor_core::behaviour::controller::PatternKind;
+        let out = PyList::empty(py);
+        let Some(setup) = self.0.robots.get(robot) else {
+            return Ok(out);
+        };
+        for p in &setup.controller.patterns {
+            let PatternKind::Curves(spec, _) = &p.kind else {
+                continue;
+            };
+            let (a0, a1) = spec.response.span();
+            let (b0, b1) = spec.utility.span();
+            let (lo, hi) = (a0.min(b0), a1.max(b1));
+            let pad = 0.15 * (hi - lo).max(1e-3);
+            let xs: Vec<f64> = (0..=200)
+                .map(|k| lo - pad + (hi - lo + 2.0 * pad) * k as f64 / 200.0)
+                .collect();
+            let d = PyDict::new(py);
+            d.set_item("name", &p.name)?;
+            d.set_item("dof", p.dof.key())?;
+            d.set_item("stimulus", &spec.stimulus)?;
+            d.set_item("s", xs.clone())?;
+            d.set_item(
+                "response",
+                xs.iter().map(|s| spec.utilitor(*s).response).collect::<Vec<_>>(),
+            )?;
+            d.set_item(
+                "utility",
+                xs.iter().map(|s| spec.utilitor(*s).utility).collect::<Vec<_>>(),
+            )?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+}
+
+/// Python callables for external stimuli and patterns.
+struct PyCallbacks {
+    stimuli: Py<PyDict>,
+    patterns: Py<PyDict>,
+}
+
+impl PyCallbacks {
+    fn call(
+        &self,
+        table: &Py<PyDict>,
+        robot: usize,
+        name: &str,
+        t: f64,
+        names: &[String],
+        values: &[f64],
+    ) -> PyResult<Py<PyAny>> {
+        Python::attach(|py| {
+            let f = table.bind(py).get_item(name)?.ok_or_else(|| {
+                pyo3::exceptions::PyKeyError::new_err(format!(
+                    "error: the scenario declares external '{name}' but no Python callable was given for it"
+                ))
+            })?;
+            let obs = PyDict::new(py);
+            for (n, v) in names.iter().zip(values) {
+                obs.set_item(n, *v)?;
+            }
+            obs.set_item("robot", robot)?;
+            obs.set_item("t", t)?;
+            Ok(f.call1((obs,))?.unbind())
+        })
+    }
+}
+
+impl Callbacks for PyCallbacks {
+    fn stimulus(&self, robot: usize, name: &str, t: f64, names: &[String], values: &[f64]) -> f64 {
+        self.call(&self.stimuli, robot, name, t, names, values)
+            .and_then(|v| Python::attach(|py| v.bind(py).extract::<f64>()))
+            .unwrap_or_else(|e| {
+                Python::attach(|py| {
+                    e.restore(py);
+                    f64::NAN
+                })
+            })
+    }
+
+    fn pattern(&self, robot: usize, name: &str, t: f64, names: &[String], values: &[f64]) -> (f64, f64) {
+        self.call(&self.patterns, robot, name, t, names, values)
+            .and_then(|v| Python::attach(|py| v.bind(py).extract::<(f64, f64)>()))
+            .unwrap_or_else(|e| {
+                Python::attach(|py| {
+                    e.restore(py);
+                    (0.0, 0.0)
+                })
+            })
+    }
+}
+
+/// Runs a scenario; returns `(robots, steps, seed, duration)` where each robot is a dict of its
+/// columns (numpy arrays), events and names.
+#[pyfunction]
+#[pyo3(signature = (scenario, duration = None, seed = None, stimuli = None, patterns = None, progress = None))]
+pub fn run<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    duration: Option<f64>,
+    seed: Option<u64>,
+    stimuli: Option<Bound<'py, PyDict>>,
+    patterns: Option<Bound<'py, PyDict>>,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyList>, usize, u64, f64)> {
+    let external = stimuli.is_some() || patterns.is_some();
+    let callbacks = PyCallbacks {
+        stimuli: stimuli.unwrap_or_else(|| PyDict::new(py)).unbind(),
+        patterns: patterns.unwrap_or_else(|| PyDict::new(py)).unbind(),
+    };
+    let progress = progress.map(Bound::unbind);
+    let record = py.detach(|| {
+        let mut report = |f: f64| {
+            if let Some(p) = &progress {
+                Python::attach(|py| {
+                    let _ = p.bind(py).call1((f,));
+                });
+            }
+        };
+        let cb: Option<&dyn Callbacks> = if external { Some(&callbacks) } else { None };
+        sim::run(&scenario.0, duration, seed, cb, &mut report)
+    });
+    if let Some(err) = PyErr::take(py) {
+        return Err(err);
+    }
+    let record = record.map_err(run_error)?;
+    let robots = PyList::empty(py);
+    for r in record.robots {
+        let d = PyDict::new(py);
+        d.set_item("name", &r.name)?;
+        let cols = PyDict::new(py);
+        for (name, data) in r.columns.iter().zip(r.data) {
+            cols.set_item(name, data.into_pyarray(py))?;
+        }
+        d.set_item("columns", cols)?;
+        d.set_item("order", r.columns)?;
+        d.set_item(
+            "events",
+            r.events
+                .iter()
+                .map(|e| (e.t, e.kind.key(), e.name.clone()))
+                .collect::<Vec<_>>(),
+        )?;
+        d.set_item("scripts", r.scripts)?;
+        d.set_item("packets", r.packets)?;
+        d.set_item("patterns", r.patterns)?;
+        d.set_item("stimuli", r.stimuli)?;
+        d.set_item("distance", r.distance)?;
+        d.set_item("collisions", r.collisions)?;
+        d.set_item(
+            "final_pose",
+            (r.final_pose.position.x, r.final_pose.position.y, r.final_pose.yaw),
+        )?;
+        d.set_item("battery_final", r.battery_final)?;
+        d.set_item("goals_reached", r.goals_reached)?;
+        d.set_item("energy", r.energy)?;
+        robots.append(d)?;
+    }
+    Ok((robots, record.steps, record.seed, record.duration))
+}
+
+/// The built-in scenarios as `(name, summary, text)`.
+#[pyfunction]
+pub fn scenarios() -> Vec<(&'static str, &'static str, &'static str)> {
+    sim::scenario::BUILTIN.to_vec()
+}
+
+/// Eqs. (10)–(12) for `(response, utility)` pairs: returns the resultant `(response, utility)`.
+#[pyfunction]
+pub fn synthesize(utilitors: Vec<(f64, f64)>) -> (f64, f64) {
+    use utilitor_core::behaviour::{synthesize, Utilitor};
+    let r = synthesize(utilitors.into_iter().map(|(rho, u)| Utilitor::new(rho, u)));
+    (r.utilitor.response, r.utilitor.utility)
+}
