@@ -117,20 +117,9 @@ def test_bad_input_is_one_clear_line_and_status_2(cli, robot_file, tmp_path):
     assert r.code == 2 and "did you mean 'ivwan'?" in r.err
 
     r = cli(
-        "drive",
-        "--preset",
-        "hobby-2wd",
-        "--demo",
-        "--duration",
-        "400",
-        "--dt",
-        "1",
-        "--control-period",
-        "1",
-        "--out",
-        tmp_path / "o",
+        "drive", "--preset", "hobby-2wd", "--demo", "--dt", "0.2", "--control-period", "0.2", "--out", tmp_path / "o"
     )
-    assert r.code == 2 and "became" in r.err and "lower dt" in r.err
+    assert r.code == 2 and "too large for robot 'hobby-2wd'" in r.err and "use dt ≤" in r.err
 
     blocked = tmp_path / "file"
     blocked.write_text("")

@@ -12,10 +12,9 @@ True
 """
 
 from utilitor import errors
-from utilitor._core import __version__
+from utilitor._core import __version__, synthesize
 from utilitor.drive import CSV_COLUMNS, DEMO_DURATION, Trajectory, demo_schedule, drive
 from utilitor.errors import LoadError, MissingFileError, RunError, UtilitorError
-from utilitor._core import synthesize
 from utilitor.robot import Preset, Robot, presets
 from utilitor.run import Run, Scenario, run, scenarios
 from utilitor.world import World
@@ -28,8 +27,8 @@ __all__ = [
     "Preset",
     "Robot",
     "Run",
-    "Scenario",
     "RunError",
+    "Scenario",
     "Trajectory",
     "UtilitorError",
     "World",

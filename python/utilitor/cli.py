@@ -10,6 +10,7 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
 
@@ -48,9 +49,14 @@ def _robot(args: argparse.Namespace) -> Robot | None:
     return None
 
 
+PICTURE_FORMATS = (".png", ".svg", ".pdf")
+
+
 def _cmd_view_world(args: argparse.Namespace) -> int:
     from utilitor import plot
 
+    if Path(args.out).suffix.lower() not in PICTURE_FORMATS:
+        raise UtilitorError(f"error: --out {args.out}: name a picture file ending in {', '.join(PICTURE_FORMATS)}")
     world = World.load(args.world)
     robot = _robot(args)
     out = Path(args.out)
@@ -217,13 +223,20 @@ def _cmd_presets(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, like every other error of utilitor."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"error: {self.prog}: {message} (see `{self.prog} --help`)\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="utilitor",
         description="Behaviour-based control of voltage-driven differential-drive robots (the IVWAN model).",
     )
     parser.add_argument("--version", action="version", version=f"utilitor {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
 
     d = sub.add_parser(
         "drive",

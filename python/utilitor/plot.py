@@ -14,6 +14,7 @@ import os
 from pathlib import Path
 
 import matplotlib
+import matplotlib.colors
 
 matplotlib.use("Agg")
 
@@ -109,7 +110,10 @@ def draw_world(ax, world: World, t: float = 0.0) -> None:
         ax.plot(px, py, ls="--", lw=1, color="tab:orange", marker=".", zorder=2)
         _shape(ax, m, facecolor="tab:orange", edgecolor="0.2", alpha=0.8, lw=0.8, zorder=3)
     for b in d["beacons"]:
-        ax.add_patch(Circle(b["center"], b["radius"], facecolor=b["color"], edgecolor="k", zorder=4))
+        # a beacon's colour is a name; draw it in that colour when matplotlib knows it
+        face = b["color"] if matplotlib.colors.is_color_like(b["color"]) else "0.5"
+        ax.add_patch(Circle(b["center"], b["radius"], facecolor=face, edgecolor="k", zorder=4))
+        ax.annotate(b["color"], b["center"], fontsize=7, xytext=(5, 5), textcoords="offset points")
     if known and not (d["shapes"] or d["moving"] or d["beacons"]):
         # A bare map: frame the cells that are known, not the unknown margin around them.
         pts = np.vstack(known)

@@ -106,6 +106,15 @@ impl Robot {
         }
     }
 
+    /// The fastest time constant of the speed dynamics, s: min(τ_u, τ_ω) for eq. (6)
+    /// (τ_u = a1/(2·a4), τ_ω = a2/(a4·d²)), min(θ1/θ4, θ2/θ6) for the identified model.
+    pub fn fastest_time_constant(&self) -> f64 {
+        match &self.model {
+            Model::Voltage(m) => m.tau_u().min(m.tau_omega()),
+            Model::Identified(m) => (m.theta[0] / m.theta[3]).min(m.theta[1] / m.theta[5]),
+        }
+    }
+
     /// Top forward speed at full voltage: u_max = r·E_max/a4 (exact: ω = 0 on a straight line).
     pub fn top_speed(&self) -> f64 {
         match &self.model {

@@ -89,7 +89,8 @@ fn expected(exp: &dyn de::Expected) -> String {
         "a string" | "string" => "text".into(),
         "a boolean" => "true or false".into(),
         _ if s.starts_with("struct ") => "a mapping of keys".into(),
-        _ if s.starts_with('u') || s.starts_with('i') && s[1..].parse::<u32>().is_ok() => "a whole number".into(),
+        _ if s.starts_with('u') && s[1..].parse::<u32>().is_ok() => "a whole number ≥ 0".into(),
+        _ if s.starts_with('i') && s[1..].parse::<u32>().is_ok() => "a whole number".into(),
         _ => s,
     }
 }

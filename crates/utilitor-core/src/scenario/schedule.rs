@@ -96,6 +96,7 @@ impl Schedule {
                 },
             )
         };
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text); // a byte-order mark, as spreadsheets write
         let mut lines = text
             .lines()
             .enumerate()
@@ -147,6 +148,17 @@ impl Schedule {
                     message: format!("row has {n} values; expected 3 ({})", HEADER.join(",")),
                 }),
             }
+        }
+        if steps.is_empty() && issues.is_empty() {
+            let message = "no rows after the header: add at least one row `t,e_right,e_left`".to_owned();
+            issues.push(Issue {
+                path: FieldPath::root(),
+                mark: Some(Mark {
+                    line: header_line,
+                    col: 0,
+                }),
+                message,
+            });
         }
         if !issues.is_empty() {
             return Err(LoadError::Invalid {

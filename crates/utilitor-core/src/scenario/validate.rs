@@ -30,14 +30,18 @@ impl<'a> Check<'a> {
 
     /// `value` must be finite and > 0.
     pub fn positive(&mut self, key: &str, value: f64) {
-        if !(value.is_finite() && value > 0.0) {
+        if !value.is_finite() {
+            self.fail(key, format!("must be a finite number > 0, got {value}"));
+        } else if value <= 0.0 {
             self.fail(key, format!("must be > 0, got {value}"));
         }
     }
 
     /// `value` must be finite and ≥ 0.
     pub fn non_negative(&mut self, key: &str, value: f64) {
-        if !(value.is_finite() && value >= 0.0) {
+        if !value.is_finite() {
+            self.fail(key, format!("must be a finite number ≥ 0, got {value}"));
+        } else if value < 0.0 {
             self.fail(key, format!("must be ≥ 0, got {value}"));
         }
     }

@@ -118,16 +118,15 @@ fn read_array(doc: &Document, item: &Node, path: &FieldPath, body_radius: f64) -
             _ => return Err(fail("radius", "must be a distance ≥ 0 m".into())),
         },
     };
+    if let Some(key) = ["x", "y", "yaw"].into_iter().find(|k| item.get(k).is_some()) {
+        let message = format!("an array places its sonars itself: remove `{key}` (ring and arc arrays take `radius`)");
+        return Err(fail(key, message));
+    }
     let mounts = sonar_array::layout(array, radius).map_err(|m| fail("array", m))?;
     let name = item.get("name").and_then(Node::as_str).unwrap_or("sonar").to_owned();
     let keep: Vec<(Node, Node)> = entries
         .iter()
-        .filter(|(k, _)| {
-            !matches!(
-                k.as_str(),
-                Some("type" | "array" | "radius" | "name" | "x" | "y" | "yaw")
-            )
-        })
+        .filter(|(k, _)| !matches!(k.as_str(), Some("type" | "array" | "radius" | "name")))
         .cloned()
         .collect();
     let has_group = item.get("group").is_some();

@@ -106,8 +106,8 @@ impl Validate for SonarSpec {
                 format!("must be in (0, 2π) rad, got {}", self.field_of_view),
             );
         }
-        if self.rays == 0 {
-            c.fail("rays", "must be at least 1");
+        if !(1..=1000).contains(&self.rays) {
+            c.fail("rays", format!("must be from 1 to 1000, got {}", self.rays));
         }
         c.non_negative("min_range", self.min_range);
         c.positive("max_range", self.max_range);

@@ -44,13 +44,7 @@ pub fn drive(
     integrator: Integrator,
     setting: Setting<'_>,
 ) -> Result<Trajectory, RunError> {
-    timing.validate()?;
-    if !(duration.is_finite() && duration >= 0.0) {
-        return Err(RunError::BadSetting {
-            name: "duration",
-            message: format!("must be a time ≥ 0 s, got {duration}"),
-        });
-    }
+    timing.validate_for(duration, robot)?;
     let instants = timing.instants(duration);
     let mut run = Trajectory::with_capacity(instants.len());
     let p = setting.start;

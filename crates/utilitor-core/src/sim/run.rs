@@ -153,6 +153,9 @@ pub fn run(
             message: format!("must be a time > 0 s, got {duration}"),
         });
     }
+    for setup in &scenario.robots {
+        timing.validate_for(duration, &setup.robot)?;
+    }
     let seed = seed.unwrap_or(scenario.meta.seed);
     let world = &scenario.world;
     let mut controllers: Vec<_> = scenario.robots.iter().map(|r| r.controller.clone()).collect();

@@ -39,6 +39,58 @@ impl Timing {
         Ok(())
     }
 
+    /// Most control periods in one run, and most integration steps in one period: beyond these
+    /// a setting is a typo, not a simulation.
+    pub const MAX_PERIODS: f64 = 1e7;
+    /// See [`Timing::MAX_PERIODS`].
+    pub const MAX_SUBSTEPS: f64 = 1e5;
+
+    /// Checks the settings for a run of `duration` s of `robot`: finite and > 0, not absurdly
+    /// many steps, and `dt` at most half the robot's fastest time constant (RK4 becomes unstable
+    /// near 2.8·τ and is inaccurate well before).
+    pub fn validate_for(&self, duration: f64, robot: &crate::robot::Robot) -> Result<(), RunError> {
+        self.validate()?;
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(RunError::BadSetting {
+                name: "duration",
+                message: format!("must be a time ≥ 0 s, got {duration}"),
+            });
+        }
+        if duration / self.control_period > Self::MAX_PERIODS {
+            return Err(RunError::BadSetting {
+                name: "control_period",
+                message: format!(
+                    "{} s over {duration} s is more than {:e} periods: use a longer control period",
+                    self.control_period,
+                    Self::MAX_PERIODS
+                ),
+            });
+        }
+        if self.control_period / self.dt > Self::MAX_SUBSTEPS {
+            return Err(RunError::BadSetting {
+                name: "dt",
+                message: format!(
+                    "{} s is more than {:e} steps per control period: use a larger dt",
+                    self.dt,
+                    Self::MAX_SUBSTEPS
+                ),
+            });
+        }
+        let tau = robot.fastest_time_constant();
+        if self.dt.min(self.control_period) > 0.5 * tau {
+            return Err(RunError::BadSetting {
+                name: "dt",
+                message: format!(
+                    "{} s is too large for robot '{}': its fastest time constant is τ = {tau:.4} s; use dt ≤ τ/2 = {:.4} s",
+                    self.dt.min(self.control_period),
+                    robot.spec.name,
+                    0.5 * tau
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// The control rate 1/T when it is a whole number of hertz.
     fn whole_rate(&self) -> Option<f64> {
         let rate = 1.0 / self.control_period;
