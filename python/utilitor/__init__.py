@@ -16,7 +16,7 @@ from utilitor._core import __version__, synthesize
 from utilitor.drive import CSV_COLUMNS, DEMO_DURATION, Trajectory, demo_schedule, drive
 from utilitor.errors import LoadError, MissingFileError, RunError, UtilitorError
 from utilitor.robot import Preset, Robot, presets
-from utilitor.run import Run, Scenario, run, scenarios
+from utilitor.run import Run, Scenario, run, scenario_text, scenarios
 from utilitor.world import World
 
 __all__ = [
@@ -38,6 +38,7 @@ __all__ = [
     "errors",
     "presets",
     "run",
+    "scenario_text",
     "scenarios",
     "synthesize",
 ]

@@ -1,0 +1,174 @@
+"""utilitor.run and `utilitor run`: the Behaviour Synthesis Architecture end to end."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import utilitor
+from conftest import REPO
+
+
+@pytest.fixture(scope="module")
+def errand():
+    return utilitor.run("errand")
+
+
+def kinds(robot, wanted):
+    return [(kind, name) for _, kind, name in robot.events if kind in wanted]
+
+
+def test_synthesize_matches_fig_5_by_hand():
+    # Full ahead (ρ = 1) at u = 0.4 and stop (ρ = 0) at u = 0.8: UX = 0.8 + 0.4j.
+    response, utility = utilitor.synthesize([(1.0, 0.4), (0.0, 0.8)])
+    assert utility == pytest.approx(abs(0.8 + 0.4j) / 2)
+    assert response == pytest.approx(math.atan2(0.4, 0.8) / (math.pi / 2))
+    assert utilitor.synthesize([]) == (0.0, 0.0)
+    assert utilitor.synthesize([(0.5, 0.3), (-0.5, 0.3)])[0] == pytest.approx(0.0)
+
+
+def test_errand_events_come_in_the_papers_order(errand):
+    r = errand.robots[0]
+    order = kinds(r, {"script_pushed", "script_popped", "charging_started", "goal_reached"})
+    assert order[:5] == [
+        ("script_pushed", "errand"),
+        ("script_pushed", "recharge"),
+        ("charging_started", "charger_0"),
+        ("script_popped", "recharge"),
+        ("goal_reached", "goal_0"),
+    ]
+    assert ("script_popped", "errand") in order[4:6]
+    assert r.collisions == 0 and r.goals_reached == 1
+    # While recharging, the errand's packet waited and then resumed: go_to_goal was activated once.
+    assert kinds(r, {"packet_activated"}).count(("packet_activated", "go_to_goal")) == 1
+
+
+def test_battery_falls_by_the_energy_drawn(errand):
+    # Until the charger, level = 0.25 − (∫ΣE·i dt + 20 W·t)/(1 Wh); ∫ΣE·i from the timeline's
+    # voltages and currents (trapezoid over the 50 ms rows), independently of the core's sums.
+    r = errand.robots[0]
+    t_charge = next(t for t, kind, _ in r.events if kind == "charging_started")
+    k = int(np.searchsorted(r["t"], t_charge)) - 1
+    p = r["e_right"] * r["i_right"] + r["e_left"] * r["i_left"]
+    # the voltage of row j holds over [t_j, t_j+1): use the left value, the hold
+    drawn = float(np.sum(p[:k] * np.diff(r["t"][: k + 1])))
+    expected = 0.25 - (drawn + 20.0 * r["t"][k]) / 3600.0
+    assert r["battery"][k] == pytest.approx(expected, abs=0.004)
+    assert r["battery"][k] < 0.2 < r["battery"][0]
+
+
+def test_the_timeline_has_every_stimulus_pattern_and_resultant(errand, tmp_path):
+    r = errand.robots[0]
+    path = errand.write_timeline(tmp_path / "timeline.csv")
+    header = path.read_text().splitlines()[0].split(",")
+    for col in (
+        "robot",
+        "t",
+        "x",
+        "y",
+        "phi",
+        "u",
+        "omega",
+        "e_right",
+        "e_left",
+        "battery",
+        "front",
+        "goal_bearing",
+        "slow.response",
+        "slow.utility",
+        "translate.response",
+        "rotate.utility",
+        "script",
+        "packet",
+    ):
+        assert col in header, col
+    assert len(path.read_text().splitlines()) == 1 + len(r["t"])
+    # m counts only active patterns: with `charge` active only `hold` acts on translate.
+    k = int(np.flatnonzero([r.packet_at(i) == "charge" for i in range(len(r["t"]))])[5])
+    assert r["translate.utility"][k] == pytest.approx(1.0) and r["translate.response"][k] == 0.0
+    assert math.isnan(r["slow.utility"][k])
+
+
+def test_same_seed_same_timeline_byte_for_byte(tmp_path):
+    a = utilitor.run("wander", duration=10).write_timeline(tmp_path / "a.csv").read_bytes()
+    b = utilitor.run("wander", duration=10).write_timeline(tmp_path / "b.csv").read_bytes()
+    c = utilitor.run("wander", duration=10, seed=2).write_timeline(tmp_path / "c.csv").read_bytes()
+    assert a == b and a != c
+
+
+def test_wander_corridor_and_u_trap_show_what_they_claim():
+    wander = utilitor.run("wander").robots[0]
+    assert wander.collisions == 0 and wander.distance > 5.0
+    corridor = utilitor.run("corridor").robots[0]
+    assert corridor.goals_reached == 3 and corridor.collisions == 0
+    trap = utilitor.run("u-trap").robots[0]
+    assert trap.goals_reached == 0
+    x, y, _ = trap.final_pose
+    assert -1.0 < x < 1.5 and abs(y) < 1.5, "still inside the U"
+
+
+def test_builtins_listed_are_the_files_on_disk(cli):
+    on_disk = sorted(p.stem for p in (REPO / "crates" / "utilitor-core" / "scenarios").glob("*.yaml"))
+    assert sorted(n for n, _ in utilitor.scenarios()) == on_disk
+    out = cli("scenarios").out
+    assert all(n in out for n in on_disk)
+
+
+def test_run_writes_summary_timeline_and_pictures(cli, tmp_path):
+    r = cli("run", "errand", "--out", tmp_path / "o", "--duration", "20", "--phasors-at", "5", "--quiet")
+    assert r.code == 0, r.err
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["scenario"] == "errand" and summary["seed"] == 1 and summary["duration"] == 20
+    robot = summary["robots"][0]
+    for key in ("name", "distance", "collisions", "final_pose", "battery_final", "goals_reached", "events"):
+        assert key in robot
+    assert {e["type"] for e in robot["events"]} >= {"script_pushed", "packet_activated"}
+    for name in ("timeline.csv", "path.png", "patterns.png", "timeline.png", "phasors_t5.png"):
+        assert (tmp_path / "o" / name).stat().st_size > 1000, name
+
+
+def test_a_shown_builtin_runs_unchanged_from_anywhere(cli, tmp_path):
+    (tmp_path / "mine.yaml").write_text(cli("show", "wander").out)
+    a = cli("run", tmp_path / "mine.yaml", "--out", tmp_path / "a", "--duration", "5", "--quiet")
+    b = cli("run", "wander", "--out", tmp_path / "b", "--duration", "5", "--quiet")
+    assert a.code == 0 and b.code == 0, a.err + b.err
+    assert (tmp_path / "a" / "timeline.csv").read_bytes() == (tmp_path / "b" / "timeline.csv").read_bytes()
+
+
+def test_bad_behaviour_names_the_line_column_and_fix(cli, tmp_path):
+    text = utilitor.scenario_text("errand").replace("trigger: battery < 0.2", "trigger: baterry < 0.2")
+    (tmp_path / "s.yaml").write_text(text)
+    line = next(i for i, t in enumerate(text.splitlines(), 1) if "baterry" in t)
+    col = text.splitlines()[line - 1].index("baterry") + 1
+    r = cli("run", tmp_path / "s.yaml", "--out", tmp_path / "o")
+    assert r.code == 2
+    place = f"s.yaml:{line}:{col}: robots[0].behaviour.scripts[2].trigger"
+    assert f"{place}: unknown stimulus 'baterry' (did you mean 'battery'?)" in r.err
+    bad = text.replace("packets: [go_to_charger, charge]", "packets: [go_to_charger, chrage]")
+    (tmp_path / "s.yaml").write_text(bad)
+    r = cli("run", tmp_path / "s.yaml", "--out", tmp_path / "o")
+    assert r.code == 2 and "unknown packet 'chrage' (did you mean 'charge'?)" in r.err
+
+
+def test_python_stimuli_plug_in(tmp_path):
+    text = (
+        utilitor.scenario_text("wander")
+        .replace(
+            "        - {name: front, min: [sonar_1, sonar_2, sonar_3]}",
+            "        - {name: front, min: [sonar_1, sonar_2, sonar_3]}\n        - {name: clock, external: true}",
+        )
+        .replace("{name: cruise, stimulus: front,", "{name: cruise, stimulus: clock,")
+    )
+    (tmp_path / "s.yaml").write_text(text)
+    seen = []
+
+    def clock(obs):
+        seen.append(obs["t"])
+        return obs["t"] * 2
+
+    run = utilitor.run(tmp_path / "s.yaml", duration=1.0, stimuli={"clock": clock})
+    r = run.robots[0]
+    np.testing.assert_allclose(r["clock"], 2 * r["t"])
+    assert len(seen) == len(r["t"])
