@@ -373,6 +373,7 @@ def phasors(run, t: float, path: str | os.PathLike[str], robot: int = 0) -> Path
     for ax, dof in zip(axes, ("translate", "rotate"), strict=True):
         total = np.zeros(2)
         m = 0
+        idle: list[str] = []
         arc = np.linspace(-np.pi / 2, np.pi / 2, 100)
         ax.plot(np.cos(arc), np.sin(arc), color="0.8", lw=0.8)
         for name in r.patterns:
@@ -385,6 +386,9 @@ def phasors(run, t: float, path: str | os.PathLike[str], robot: int = 0) -> Path
             z = u * np.array([np.cos(rho * np.pi / 2), np.sin(rho * np.pi / 2)])
             total += z
             m += 1
+            if u < 0.02:
+                idle.append(name)  # active, so counted in m, but of no weight: listed, not drawn
+                continue
             ax.annotate("", xy=z, xytext=(0, 0), arrowprops={"arrowstyle": "->", "lw": 1.4, "color": "tab:blue"})
             ax.annotate(
                 f"{name}\nρ={rho:+.2f} u={u:.2f}",
@@ -404,6 +408,10 @@ def phasors(run, t: float, path: str | os.PathLike[str], robot: int = 0) -> Path
                 color="tab:red",
                 xytext=(4, -22),
                 textcoords="offset points",
+            )
+        if idle:
+            ax.text(
+                0.02, 0.02, "active, utility 0: " + ", ".join(idle), transform=ax.transAxes, fontsize=7, color="0.4"
             )
         lim = max(1.05, float(np.abs(total).max()) * 1.15)
         ax.set_xlim(-0.1, lim)
