@@ -172,3 +172,42 @@ def test_python_stimuli_plug_in(tmp_path):
     r = run.robots[0]
     np.testing.assert_allclose(r["clock"], 2 * r["t"])
     assert len(seen) == len(r["t"])
+
+
+SMALL = """\
+scenario: {name: small, duration: 6, seed: 3}
+world: world.yaml
+robots:
+  - robot: robot.yaml
+    pose: [0, 0, 0]
+    behaviour: behaviour.yaml
+"""
+
+BEHAVIOUR = """\
+behaviour:
+  patterns:
+    - {name: go, stimulus: time, dof: translate, response: {constant: 0.5}, utility: {constant: 1.0}}
+    - {name: steer, dof: rotate, external: true}
+  packets: [{name: move, patterns: [go, steer]}]
+  scripts: [{name: default, packets: [move]}]
+  drives: [{name: boredom, type: level, rate: 0.25, reset: boredom > 0.5}]
+  actuation: {mode: velocity, max_speed: 0.4, max_yaw_rate: 1.0}
+"""
+
+
+def test_files_velocity_mode_level_drives_and_python_patterns(tmp_path):
+    (tmp_path / "small.yaml").write_text(SMALL)
+    (tmp_path / "world.yaml").write_text("world:\n  bounds: [-20, -20, 20, 20]\n")
+    (tmp_path / "robot.yaml").write_text("robot:\n  preset: hobby-2wd\n")
+    (tmp_path / "behaviour.yaml").write_text(BEHAVIOUR)
+    run = utilitor.run(tmp_path / "small.yaml", patterns={"steer": lambda obs: (0.0, 1.0)})
+    r = run.robots[0]
+    # Velocity mode: the PI loops hold u at ρ·max_speed = 0.5·0.4 m/s once settled.
+    assert r["u"][-1] == pytest.approx(0.2, rel=0.01)
+    # The level drive rises at 0.25/s and resets past 0.5: a sawtooth, never above 0.5 + one period's rise.
+    b = r["boredom"]
+    assert b.max() <= 0.5 + 0.25 * 0.05 + 1e-9 and (np.diff(b) < -0.4).sum() >= 2
+    # The Python pattern's (0, 1) on rotate: no turn.
+    assert np.all(r["rotate.response"] == 0.0) and np.all(r["rotate.utility"] == 1.0)
+    turning = utilitor.run(tmp_path / "small.yaml", patterns={"steer": lambda obs: (0.5, 1.0)}).robots[0]
+    assert turning["omega"][-1] == pytest.approx(0.5, rel=0.02)  # ρ·max_yaw_rate

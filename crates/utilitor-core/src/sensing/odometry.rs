@@ -90,3 +90,47 @@ pub fn arc(p: Pose, u: f64, omega: f64, dt: f64) -> Pose {
         yaw: p.yaw + dphi,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(slip: f64) -> OdometrySpec {
+        OdometrySpec {
+            name: "odom".into(),
+            kind: "odometry".into(),
+            slip,
+        }
+    }
+
+    #[test]
+    fn exact_wheel_speeds_dead_reckon_a_circle() {
+        // r = 0.1, d = 0.4, wheels 12 and 8 rad/s: u = 1 m/s, ω = 1 rad/s → back home after 2π s.
+        let (o, s) = (spec(0.0), Stream::new(0, 0, 0));
+        let mut r = OdometryReading::default();
+        let steps = 1000;
+        for k in 0..steps {
+            r = o.update(r, (12.0, 8.0), (0.1, 0.4, std::f64::consts::TAU / steps as f64), s, k);
+        }
+        assert!((r.u - 1.0).abs() < 1e-12 && (r.omega - 1.0).abs() < 1e-12);
+        assert!(r.pose.position.norm() < 1e-9, "{:?}", r.pose);
+    }
+
+    #[test]
+    fn slip_is_seeded_and_drifts() {
+        let run = |seed: u64| {
+            let (o, s) = (spec(0.05), Stream::new(seed, 0, 1));
+            (0..500).fold(OdometryReading::default(), |r, k| {
+                o.update(r, (10.0, 10.0), (0.1, 0.4, 0.01), s, k)
+            })
+        };
+        assert_eq!(run(3), run(3));
+        assert_ne!(run(3), run(4));
+        let r = run(3);
+        assert!(
+            (r.pose.position.x - 5.0).abs() < 0.2 && r.pose.position.y.abs() > 1e-6,
+            "{:?}",
+            r.pose
+        );
+    }
+}
