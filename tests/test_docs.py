@@ -28,3 +28,11 @@ def test_readme_starts_with_the_two_commands_and_ci_runs_the_test_one():
     assert "utilitor" in main and "pip install ." in main
     assert "pytest" in tests and "cargo test" in tests
     assert tests in (REPO / ".ci" / "run").read_text()
+
+
+def test_readme_python_examples_run(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    blocks = re.findall(r"^```python\n(.+?)\n```", (REPO / "README.md").read_text(), flags=re.M | re.S)
+    assert blocks
+    for code in blocks:
+        exec(compile(code, "README.md", "exec"), {})

@@ -129,6 +129,16 @@ struct Live {
     record: RobotRecord,
 }
 
+/// Every body of the snapshot but robot `i`'s.
+fn others_of(bodies: &[(Vec2, f64)], i: usize) -> Vec<(Vec2, f64)> {
+    bodies
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| *j != i)
+        .map(|(_, b)| *b)
+        .collect()
+}
+
 fn nearest(from: Vec2, yaw: f64, points: impl Iterator<Item = Vec2>) -> (f64, f64) {
     points
         .map(|p| ((p - from).norm(), bearing(from, yaw, p)))
@@ -255,12 +265,7 @@ pub fn run(
             .collect();
         // 2. Sense and decide, robot by robot, from the snapshot.
         for (i, setup) in scenario.robots.iter().enumerate() {
-            let others: Vec<(Vec2, f64)> = bodies
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| *j != i)
-                .map(|(_, b)| *b)
-                .collect();
+            let others = others_of(&bodies, i);
             let robot = &setup.robot;
             let l = &mut live[i];
             let b = bodies[i].0;
@@ -370,12 +375,7 @@ pub fn run(
         // 4. Move every robot over the period, against the snapshot of the others.
         let (n, h) = timing.substeps(next - t);
         for (i, setup) in scenario.robots.iter().enumerate() {
-            let others: Vec<(Vec2, f64)> = bodies
-                .iter()
-                .enumerate()
-                .filter(|(j, _)| *j != i)
-                .map(|(_, b)| *b)
-                .collect();
+            let others = others_of(&bodies, i);
             let robot = &setup.robot;
             let l = &mut live[i];
             let e = l.voltages;
