@@ -211,3 +211,35 @@ def test_files_velocity_mode_level_drives_and_python_patterns(tmp_path):
     assert np.all(r["rotate.response"] == 0.0) and np.all(r["rotate.utility"] == 1.0)
     turning = utilitor.run(tmp_path / "small.yaml", patterns={"steer": lambda obs: (0.5, 1.0)}).robots[0]
     assert turning["omega"][-1] == pytest.approx(0.5, rel=0.02)  # ρ·max_yaw_rate
+
+
+def test_the_progress_bar_draws_on_a_terminal(tmp_path):
+    # On a terminal the run shows a tqdm bar (a dependency of the package, so a fresh install has it).
+    import os
+    import pty
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = str(Path(sys.executable).parent / "utilitor")
+    main, child = pty.openpty()
+    p = subprocess.run(
+        [exe, "run", "wander", "--duration", "3", "--out", str(tmp_path / "o")],
+        stdin=child,
+        stdout=child,
+        stderr=child,
+        timeout=120,
+    )
+    os.close(child)
+    out = b""
+    while True:
+        try:
+            chunk = os.read(main, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        out += chunk
+    os.close(main)
+    assert p.returncode == 0, out.decode(errors="replace")
+    assert b"run wander" in out and b"%" in out and b"Traceback" not in out
