@@ -215,14 +215,19 @@ def test_files_velocity_mode_level_drives_and_python_patterns(tmp_path):
 
 def test_the_progress_bar_draws_on_a_terminal(tmp_path):
     # On a terminal the run shows a tqdm bar (a dependency of the package, so a fresh install has it).
+    import fcntl
     import os
     import pty
+    import struct
     import subprocess
     import sys
+    import termios
     from pathlib import Path
 
     exe = str(Path(sys.executable).parent / "utilitor")
     main, child = pty.openpty()
+    # a terminal of 100 × 30 characters (a new pty has no size, and tqdm draws nothing in 0 columns)
+    fcntl.ioctl(child, termios.TIOCSWINSZ, struct.pack("HHHH", 30, 100, 0, 0))
     p = subprocess.run(
         [exe, "run", "wander", "--duration", "3", "--out", str(tmp_path / "o")],
         stdin=child,

@@ -50,7 +50,7 @@ class Scenario:
     def load(cls, path: str | os.PathLike[str]) -> Scenario:
         """Loads a scenario; a bare name that is no file but a built-in loads the built-in."""
         text = os.fspath(path)
-        if not os.path.exists(text) and not text.startswith("builtin:") and text in {n for n, _ in scenarios()}:
+        if not os.path.isfile(text) and not text.startswith("builtin:") and text in {n for n, _ in scenarios()}:
             text = f"builtin:{text}"
         return cls(_core.Scenario.load(text), text)
 
