@@ -218,6 +218,7 @@ def run(
     stimuli: dict[str, Any] | None = None,
     patterns: dict[str, Any] | None = None,
     progress: bool = False,
+    threads: int | None = None,
 ) -> Run:
     """Runs a scenario (a :class:`Scenario`, a file, or a built-in's name).
 
@@ -232,7 +233,7 @@ def run(
     """
     sc = scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
     callback = _progress_bar(f"run {sc.meta['name']}", progress)
-    robots, steps, used_seed, used_duration = _core.run(sc._core, duration, seed, stimuli, patterns, callback)
+    robots, steps, used_seed, used_duration = _core.run(sc._core, duration, seed, stimuli, patterns, callback, threads)
     return Run(sc, [RobotRun(**_robot(r)) for r in robots], steps, used_seed, used_duration)
 
 

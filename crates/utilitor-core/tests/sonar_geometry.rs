@@ -7,7 +7,7 @@ use utilitor_core::robot::{Robot, RobotSpec};
 use utilitor_core::scenario::Document;
 use utilitor_core::sensing::{Body, Reading, Scene, SensorState};
 use utilitor_core::world::spec::{CircleSpec, MovingCircle, MovingSpec, WallSpec};
-use utilitor_core::world::{World, WorldSpec};
+use utilitor_core::world::{DiscGrid, World, WorldSpec};
 
 fn robot(sensors: &str) -> Robot {
     let text = format!("robot:\n  preset: ivwan\n  sensors:\n{sensors}");
@@ -36,7 +36,7 @@ fn range(r: &Robot, w: &World, base: Pose, t: f64) -> f64 {
     let scene = Scene {
         world: w,
         t,
-        others: &[],
+        bodies: None,
     };
     match &r.sensors.probe(&scene, base, r.spec.body_radius, 0, 0)[0].1 {
         Reading::Range(v) => *v,
@@ -126,11 +126,11 @@ fn readings_follow_rep_117() {
 fn other_robots_and_moving_obstacles_are_seen_where_they_are() {
     let r = robot(PENCIL);
     let w = world(WorldSpec::default());
-    let others = [(Vec2::new(2.2, 0.0), 0.5)];
+    let others = DiscGrid::of(&[(Vec2::new(2.2, 0.0), 0.5)]);
     let scene = Scene {
         world: &w,
         t: 0.0,
-        others: &others,
+        bodies: Some((&others, usize::MAX)),
     };
     let got = &r.sensors.probe(&scene, Pose::default(), 0.45, 0, 0)[0].1;
     assert_eq!(got, &Reading::Range(1.5));
@@ -184,7 +184,7 @@ fn a_reading_changes_only_at_its_groups_firing_instants() {
             &Scene {
                 world: &w,
                 t,
-                others: &[],
+                bodies: None,
             },
             &body,
             0.05,
@@ -219,7 +219,7 @@ fn same_seed_same_noise() {
     let scene = Scene {
         world: &w,
         t: 0.0,
-        others: &[],
+        bodies: None,
     };
     let read = |seed: u64| -> Vec<f64> {
         (0..200)

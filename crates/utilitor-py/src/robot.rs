@@ -115,7 +115,7 @@ impl PyRobot {
         let scene = Scene {
             world: &world.0,
             t,
-            others: &[],
+            bodies: None,
         };
         let readings = self
             .0
@@ -140,7 +140,7 @@ impl PyRobot {
         let scene = Scene {
             world: &world.0,
             t,
-            others: &[],
+            bodies: None,
         };
         let base = base_of(&self.0, pose);
         let d = PyDict::new(py);

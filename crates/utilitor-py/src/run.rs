@@ -160,7 +160,8 @@ impl Callbacks for PyCallbacks {
 /// Runs a scenario; returns `(robots, steps, seed, duration)` where each robot is a dict of its
 /// columns (numpy arrays), events and names.
 #[pyfunction]
-#[pyo3(signature = (scenario, duration = None, seed = None, stimuli = None, patterns = None, progress = None))]
+#[allow(clippy::too_many_arguments, reason = "mirrors the keywords of utilitor.run")]
+#[pyo3(signature = (scenario, duration = None, seed = None, stimuli = None, patterns = None, progress = None, threads = None))]
 pub fn run<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
@@ -169,6 +170,7 @@ pub fn run<'py>(
     stimuli: Option<Bound<'py, PyDict>>,
     patterns: Option<Bound<'py, PyDict>>,
     progress: Option<Bound<'py, PyAny>>,
+    threads: Option<usize>,
 ) -> PyResult<(Bound<'py, PyList>, usize, u64, f64)> {
     let external = stimuli.is_some() || patterns.is_some();
     let callbacks = PyCallbacks {
@@ -185,7 +187,7 @@ pub fn run<'py>(
             }
         };
         let cb: Option<&dyn Callbacks> = if external { Some(&callbacks) } else { None };
-        sim::run(&scenario.0, duration, seed, cb, &mut report)
+        sim::run(&scenario.0, duration, seed, threads, cb, &mut report)
     });
     if let Some(err) = PyErr::take(py) {
         return Err(err);

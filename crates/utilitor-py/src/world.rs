@@ -50,7 +50,7 @@ impl PyWorld {
     #[pyo3(signature = (x, y, yaw, max_range, t = 0.0))]
     fn raycast(&self, x: f64, y: f64, yaw: f64, max_range: f64, t: f64) -> f64 {
         self.0
-            .raycast(&Ray::new(x, y, yaw), max_range, t, &[])
+            .raycast(&Ray::new(x, y, yaw), max_range, t, None)
             .map_or(f64::INFINITY, |h| h.distance)
     }
 
@@ -79,7 +79,7 @@ impl PyWorld {
             (0..xs.len())
                 .map(|i| {
                     world
-                        .raycast(&Ray::new(xs[i], ys[i], yaws[i]), max_range, t, &[])
+                        .raycast(&Ray::new(xs[i], ys[i], yaws[i]), max_range, t, None)
                         .map_or(f64::INFINITY, |h| h.distance)
                 })
                 .collect()

@@ -35,6 +35,6 @@ impl BumperSpec {
     /// Whether a body of `radius` at B = `centre` presses on something.
     pub fn pressed(&self, scene: &Scene<'_>, centre: Vec2, radius: f64) -> bool {
         let r = radius + self.margin;
-        !scene.world.is_free(centre, r, scene.t) || scene.others.iter().any(|&(c, rc)| (c - centre).norm() <= r + rc)
+        !scene.world.is_free(centre, r, scene.t) || scene.bodies.is_some_and(|(g, me)| g.touches(centre, r, me))
     }
 }

@@ -91,7 +91,7 @@ impl CameraSpec {
                 let clear = (distance - b.radius).max(0.0);
                 let blocked = scene
                     .world
-                    .raycast(&ray, clear, scene.t, scene.others)
+                    .raycast(&ray, clear, scene.t, scene.bodies)
                     .is_some_and(|h| h.distance < clear);
                 (!blocked).then(|| Blob {
                     color: b.color.clone(),

@@ -24,8 +24,7 @@ pub mod state;
 pub use sensor::{read_sensors, Reading, Sensor, SensorSpec, Sensors};
 pub use state::{Body, SensorState};
 
-use crate::math::Vec2;
-use crate::world::World;
+use crate::world::{Bodies, World};
 
 /// What the sensors see at one instant: the world at time `t` and the other robots' bodies.
 #[derive(Debug, Clone, Copy)]
@@ -34,6 +33,6 @@ pub struct Scene<'a> {
     pub world: &'a World,
     /// Simulated time, s: moving obstacles are where they are then.
     pub t: f64,
-    /// Other robots as discs (centre, radius).
-    pub others: &'a [(Vec2, f64)],
+    /// The other robots.
+    pub bodies: Bodies<'a>,
 }

@@ -225,7 +225,7 @@ impl Sonar {
             .iter()
             .map(|a| {
                 let ray = Ray::new(pose.position.x, pose.position.y, pose.yaw + a);
-                let hit = scene.world.raycast(&ray, self.spec.max_range, scene.t, scene.others);
+                let hit = scene.world.raycast(&ray, self.spec.max_range, scene.t, scene.bodies);
                 RayTrace {
                     ray,
                     distance: hit.map(|h| h.distance),

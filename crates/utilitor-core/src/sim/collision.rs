@@ -8,7 +8,7 @@
 
 use crate::math::Vec2;
 use crate::robot::{Robot, State};
-use crate::world::World;
+use crate::world::{Bodies, World};
 
 /// Clearance that ends a contact, m: a robot counts as touching until it is this far off again,
 /// so a robot pressing on a wall is one collision, not one per step.
@@ -20,9 +20,9 @@ pub fn axle_center(robot: &Robot, s: &State) -> Vec2 {
     Vec2::new(s.x - b * s.phi.cos(), s.y - b * s.phi.sin())
 }
 
-/// Whether a disc of `radius` at `p` touches the world at `t` or one of `others`.
-pub fn touches(world: &World, t: f64, others: &[(Vec2, f64)], p: Vec2, radius: f64) -> bool {
-    !world.is_free(p, radius, t) || others.iter().any(|&(c, r)| (c - p).norm() < r + radius)
+/// Whether a disc of `radius` at `p` touches the world at `t` or another robot.
+pub fn touches(world: &World, t: f64, bodies: Bodies<'_>, p: Vec2, radius: f64) -> bool {
+    !world.is_free(p, radius, t) || bodies.is_some_and(|(g, me)| g.touches(p, radius, me))
 }
 
 /// The state after a step from `before` to `after`, and whether the body was stopped.
@@ -30,7 +30,7 @@ pub fn resolve(
     robot: &Robot,
     world: &World,
     t: f64,
-    others: &[(Vec2, f64)],
+    bodies: Bodies<'_>,
     before: &State,
     after: State,
 ) -> (State, bool) {
@@ -38,14 +38,14 @@ pub fn resolve(
     let (b0, b1) = (axle_center(robot, before), axle_center(robot, &after));
     let n = ((b1 - b0).norm() / (0.25 * radius)).ceil().max(1.0) as usize;
     let at = |s: f64| b0 + (b1 - b0) * s;
-    let Some(k) = (1..=n).find(|&k| touches(world, t, others, at(k as f64 / n as f64), radius)) else {
+    let Some(k) = (1..=n).find(|&k| touches(world, t, bodies, at(k as f64 / n as f64), radius)) else {
         return (after, false);
     };
     // The contact lies between samples k − 1 (free) and k (touching).
     let (mut free, mut hit) = ((k - 1) as f64 / n as f64, k as f64 / n as f64);
     while hit - free > 1e-6 {
         let mid = 0.5 * (free + hit);
-        if touches(world, t, others, at(mid), radius) {
+        if touches(world, t, bodies, at(mid), radius) {
             hit = mid;
         } else {
             free = mid;

@@ -58,7 +58,7 @@ pub fn drive(
     let radius = robot.spec.body_radius;
     if let Some(world) = setting.world {
         let b = axle_center(robot, &state);
-        if touches(world, 0.0, &[], b, radius) {
+        if touches(world, 0.0, None, b, radius) {
             return Err(RunError::BadSetting {
                 name: "pose",
                 message: format!(
@@ -86,12 +86,12 @@ pub fn drive(
                 None => moved,
                 Some(world) => {
                     let now = t + j as f64 * h;
-                    let (next_state, blocked) = resolve(robot, world, now, &[], &state, moved);
+                    let (next_state, blocked) = resolve(robot, world, now, None, &state, moved);
                     if blocked && !contact {
                         run.collisions.push(now);
                     }
                     contact = blocked
-                        || (contact && touches(world, now, &[], axle_center(robot, &next_state), radius + RELEASE));
+                        || (contact && touches(world, now, None, axle_center(robot, &next_state), radius + RELEASE));
                     next_state
                 }
             };

@@ -2,18 +2,22 @@
 //! world and of the other robots), then decides (stimuli → scripts and packets → patterns →
 //! synthesis → volts), then moves (RK4 under the held voltages, stopping at obstacles and other
 //! robots), then its drives, goals and chargers are updated. No robot reads another's
-//! half-updated state, so the order of robots changes nothing.
+//! half-updated state, so each phase runs in parallel over robots (rayon) and the result does not
+//! depend on the order of robots or on the number of threads.
+
+use rayon::prelude::*;
 
 use super::collision::{axle_center, resolve, touches, RELEASE};
 use super::error::RunError;
 use super::scenario::Scenario;
 use crate::behaviour::script::Change;
 use crate::behaviour::stimulus::{bearing, wander, Builtin};
-use crate::behaviour::{Callbacks, Dof};
+use crate::behaviour::{Callbacks, Controller, Dof};
 use crate::math::{Pose, Vec2};
 use crate::robot::{Integrator, State, Voltages};
 use crate::sensing::rng::Stream;
 use crate::sensing::{Body, Reading, Scene, SensorState};
+use crate::world::DiscGrid;
 
 /// What happened, for `summary.json` and the pictures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -118,166 +122,208 @@ pub struct Record {
     pub duration: f64,
 }
 
-struct Live {
+/// One robot in motion: its state, its held readings, its controller and what it records.
+struct Agent {
     state: State,
     sensors: SensorState,
+    controller: Controller,
     values: Vec<f64>,
     goal: usize,
     contact: bool,
     charging: Option<usize>,
     voltages: Voltages,
     record: RobotRecord,
+    error: Option<RunError>,
 }
 
-/// Every body of the snapshot but robot `i`'s.
-fn others_of(bodies: &[(Vec2, f64)], i: usize) -> Vec<(Vec2, f64)> {
-    bodies
-        .iter()
-        .enumerate()
-        .filter(|(j, _)| *j != i)
-        .map(|(_, b)| *b)
-        .collect()
+fn nearest_bearing(from: Vec2, yaw: f64, to: Option<Vec2>) -> (f64, f64) {
+    to.map_or((f64::INFINITY, 0.0), |p| ((p - from).norm(), bearing(from, yaw, p)))
 }
 
-fn nearest(from: Vec2, yaw: f64, points: impl Iterator<Item = Vec2>) -> (f64, f64) {
-    points
-        .map(|p| ((p - from).norm(), bearing(from, yaw, p)))
-        .fold((f64::INFINITY, 0.0), |best, d| if d.0 < best.0 { d } else { best })
+/// A scenario being run, one control period at a time.
+pub struct Engine<'s> {
+    scenario: &'s Scenario,
+    agents: Vec<Agent>,
+    grid: DiscGrid,
+    instants: Vec<f64>,
+    k: usize,
+    last_t: f64,
+    seed: u64,
+    duration: f64,
+    record: bool,
 }
 
-/// Runs `scenario` for `duration` (default: the scenario's) with `seed` (default: the
-/// scenario's). `progress(fraction)` is called now and then.
-pub fn run(
-    scenario: &Scenario,
-    duration: Option<f64>,
-    seed: Option<u64>,
-    callbacks: Option<&dyn Callbacks>,
-    progress: &mut dyn FnMut(f64),
-) -> Result<Record, RunError> {
-    let timing = scenario.timing;
-    timing.validate()?;
-    let duration = duration.unwrap_or(scenario.meta.duration);
-    if !(duration.is_finite() && duration > 0.0) {
-        return Err(RunError::BadSetting {
-            name: "duration",
-            message: format!("must be a time > 0 s, got {duration}"),
-        });
-    }
-    for setup in &scenario.robots {
-        timing.validate_for(duration, &setup.robot)?;
-    }
-    let seed = seed.unwrap_or(scenario.meta.seed);
-    let world = &scenario.world;
-    let mut controllers: Vec<_> = scenario.robots.iter().map(|r| r.controller.clone()).collect();
-    let mut live: Vec<Live> = Vec::new();
-    for (i, setup) in scenario.robots.iter().enumerate() {
-        let p = setup.start;
-        let state = State {
-            x: p.position.x,
-            y: p.position.y,
-            phi: p.yaw,
-            u: 0.0,
-            omega: 0.0,
-        };
-        let b = axle_center(&setup.robot, &state);
-        if touches(world, 0.0, &[], b, setup.robot.spec.body_radius) {
+impl<'s> Engine<'s> {
+    /// Sets `scenario` up to run for `duration` (default: the scenario's) with `seed` (default:
+    /// the scenario's); `record` keeps every row of every robot's timeline.
+    pub fn new(
+        scenario: &'s Scenario,
+        duration: Option<f64>,
+        seed: Option<u64>,
+        record: bool,
+    ) -> Result<Self, RunError> {
+        let timing = scenario.timing;
+        let duration = duration.unwrap_or(scenario.meta.duration);
+        if !(duration.is_finite() && duration > 0.0) {
             return Err(RunError::BadSetting {
-                name: "pose",
-                message: format!(
-                    "robot '{}' starts with its body in an obstacle at B = ({:.3}, {:.3}): move its pose",
-                    setup.name, b.x, b.y
-                ),
+                name: "duration",
+                message: format!("must be a time > 0 s, got {duration}"),
             });
         }
-        let c = &controllers[i];
-        let mut columns: Vec<String> = RobotRecord::FIXED.iter().map(|s| s.to_string()).collect();
-        columns.extend(c.names.iter().cloned());
-        for p in &c.patterns {
-            columns.push(format!("{}.response", p.name));
-            columns.push(format!("{}.utility", p.name));
+        for setup in &scenario.robots {
+            timing.validate_for(duration, &setup.robot)?;
         }
-        for d in Dof::ALL {
-            columns.push(format!("{}.response", d.key()));
-            columns.push(format!("{}.utility", d.key()));
-        }
-        columns.push("script".into());
-        columns.push("packet".into());
-        let base = Pose {
-            position: b,
-            yaw: p.yaw,
-        };
-        live.push(Live {
-            state,
-            sensors: SensorState::new(&setup.robot.sensors, base, seed, i as u64),
-            values: vec![0.0; c.names.len()],
-            goal: 0,
-            contact: false,
-            charging: None,
-            voltages: Voltages::default(),
-            record: RobotRecord {
-                name: setup.name.clone(),
-                data: vec![Vec::new(); columns.len()],
-                columns,
-                events: Vec::new(),
-                scripts: c.script_names.clone(),
-                packets: c.packet_names.clone(),
-                patterns: c.patterns.iter().map(|p| p.name.clone()).collect(),
-                stimuli: c.names.clone(),
-                distance: 0.0,
-                collisions: 0,
-                final_pose: p,
-                battery_final: None,
-                goals_reached: 0,
-                energy: 0.0,
-            },
-        });
-    }
-    for (i, setup) in scenario.robots.iter().enumerate() {
-        for j in 0..i {
-            let (bi, bj) = (
-                axle_center(&setup.robot, &live[i].state),
-                axle_center(&scenario.robots[j].robot, &live[j].state),
-            );
-            if (bi - bj).norm() < setup.robot.spec.body_radius + scenario.robots[j].robot.spec.body_radius {
+        let seed = seed.unwrap_or(scenario.meta.seed);
+        let world = &scenario.world;
+        let mut agents = Vec::with_capacity(scenario.robots.len());
+        for (i, setup) in scenario.robots.iter().enumerate() {
+            let p = setup.start;
+            let state = State {
+                x: p.position.x,
+                y: p.position.y,
+                phi: p.yaw,
+                u: 0.0,
+                omega: 0.0,
+            };
+            let b = axle_center(&setup.robot, &state);
+            if touches(world, 0.0, None, b, setup.robot.spec.body_radius) {
                 return Err(RunError::BadSetting {
                     name: "pose",
                     message: format!(
-                        "robots '{}' and '{}' start overlapping: move one of them",
-                        scenario.robots[j].name, setup.name
+                        "robot '{}' starts with its body in an obstacle at B = ({:.3}, {:.3}): move its pose",
+                        setup.name, b.x, b.y
+                    ),
+                });
+            }
+            let c = setup.controller.clone();
+            let mut columns: Vec<String> = RobotRecord::FIXED.iter().map(|s| s.to_string()).collect();
+            columns.extend(c.names.iter().cloned());
+            for p in &c.patterns {
+                columns.push(format!("{}.response", p.name));
+                columns.push(format!("{}.utility", p.name));
+            }
+            for d in Dof::ALL {
+                columns.push(format!("{}.response", d.key()));
+                columns.push(format!("{}.utility", d.key()));
+            }
+            columns.push("script".into());
+            columns.push("packet".into());
+            let base = Pose {
+                position: b,
+                yaw: p.yaw,
+            };
+            agents.push(Agent {
+                state,
+                sensors: SensorState::new(&setup.robot.sensors, base, seed, i as u64),
+                values: vec![0.0; c.names.len()],
+                goal: 0,
+                contact: false,
+                charging: None,
+                voltages: Voltages::default(),
+                record: RobotRecord {
+                    name: setup.name.clone(),
+                    data: vec![Vec::new(); columns.len()],
+                    columns,
+                    events: Vec::new(),
+                    scripts: c.script_names.clone(),
+                    packets: c.packet_names.clone(),
+                    patterns: c.patterns.iter().map(|p| p.name.clone()).collect(),
+                    stimuli: c.names.clone(),
+                    distance: 0.0,
+                    collisions: 0,
+                    final_pose: p,
+                    battery_final: None,
+                    goals_reached: 0,
+                    energy: 0.0,
+                },
+                controller: c,
+                error: None,
+            });
+        }
+        let mut grid = DiscGrid::default();
+        grid.rebuild(
+            scenario
+                .robots
+                .iter()
+                .zip(&agents)
+                .map(|(s, a)| (axle_center(&s.robot, &a.state), s.robot.spec.body_radius)),
+        );
+        for (i, setup) in scenario.robots.iter().enumerate() {
+            let b = axle_center(&setup.robot, &agents[i].state);
+            if grid.touches(b, setup.robot.spec.body_radius, i) {
+                return Err(RunError::BadSetting {
+                    name: "pose",
+                    message: format!(
+                        "robot '{}' starts overlapping another robot: move one of them",
+                        setup.name
                     ),
                 });
             }
         }
+        Ok(Engine {
+            instants: timing.instants(duration),
+            scenario,
+            agents,
+            grid,
+            k: 0,
+            last_t: 0.0,
+            seed,
+            duration,
+            record,
+        })
     }
-    let instants = timing.instants(duration);
-    let integrator = Integrator::Rk4;
-    let mut last_t = 0.0;
-    for (k, &t) in instants.iter().enumerate() {
-        if k % 200 == 0 {
-            progress(t / duration);
-        }
-        // 1. One snapshot of every body.
-        let bodies: Vec<(Vec2, f64)> = scenario
-            .robots
-            .iter()
-            .zip(&live)
-            .map(|(s, l)| (axle_center(&s.robot, &l.state), s.robot.spec.body_radius))
-            .collect();
-        // 2. Sense and decide, robot by robot, from the snapshot.
-        for (i, setup) in scenario.robots.iter().enumerate() {
-            let others = others_of(&bodies, i);
+
+    /// Whether every control instant has been run.
+    pub fn done(&self) -> bool {
+        self.k >= self.instants.len()
+    }
+
+    /// The next control instant, s.
+    pub fn time(&self) -> f64 {
+        self.instants.get(self.k).copied().unwrap_or(self.duration)
+    }
+
+    /// How far along the run is, in [0, 1].
+    pub fn fraction(&self) -> f64 {
+        self.k as f64 / self.instants.len() as f64
+    }
+
+    /// Each robot's state (of G), in order.
+    pub fn states(&self) -> impl Iterator<Item = &State> {
+        self.agents.iter().map(|a| &a.state)
+    }
+
+    /// One control instant: sense and decide (recording the instant), then move to the next.
+    pub fn step(&mut self, callbacks: Option<&dyn Callbacks>) -> Result<(), RunError> {
+        let Some(&t) = self.instants.get(self.k) else {
+            return Ok(());
+        };
+        let next = self.instants.get(self.k + 1).copied();
+        let (scenario, seed, record, last_t, k) = (self.scenario, self.seed, self.record, self.last_t, self.k);
+        let world = &scenario.world;
+        let timing = scenario.timing;
+        self.grid.rebuild(
+            scenario
+                .robots
+                .iter()
+                .zip(&self.agents)
+                .map(|(s, a)| (axle_center(&s.robot, &a.state), s.robot.spec.body_radius)),
+        );
+        let grid = &self.grid;
+        // Sense and decide, in parallel, from one snapshot.
+        self.agents.par_iter_mut().enumerate().for_each(|(i, a)| {
+            let setup = &scenario.robots[i];
             let robot = &setup.robot;
-            let l = &mut live[i];
-            let b = bodies[i].0;
+            let b = grid.discs()[i].0;
             let base = Pose {
                 position: b,
-                yaw: l.state.phi,
+                yaw: a.state.phi,
             };
-            let wheels = robot.wheel_speeds(&l.state);
+            let wheels = robot.wheel_speeds(&a.state);
             let scene = Scene {
                 world,
                 t,
-                others: &others,
+                bodies: Some((grid, i)),
             };
             let body = Body {
                 base,
@@ -285,35 +331,48 @@ pub fn run(
                 wheels,
                 geometry: (robot.spec.wheel_radius, robot.spec.wheel_separation),
             };
-            l.sensors.update(&robot.sensors, &scene, &body, t - last_t);
-            let odometry = l.sensors.readings.iter().find_map(|r| match r {
+            a.sensors.update(&robot.sensors, &scene, &body, t - last_t);
+            let odometry = a.sensors.readings.iter().find_map(|r| match r {
                 Reading::Odometry(o) => Some(*o),
                 _ => None,
             });
-            let goal = setup.goals.get(l.goal).copied();
-            let (cd, cb) = nearest(b, l.state.phi, world.chargers.iter().map(|c| c.centre));
+            let goal = setup.goals.get(a.goal).copied();
+            let charger = world
+                .chargers
+                .iter()
+                .map(|c| c.centre)
+                .min_by(|p, q| (*p - b).norm().total_cmp(&(*q - b).norm()));
+            let (cd, cb) = nearest_bearing(b, a.state.phi, charger);
+            let mut robot_near: Option<(f64, f64)> = None;
             for (slot, builtin) in setup.builtins.iter().enumerate() {
-                l.values[slot] = match builtin {
-                    Builtin::Sonar(s, lo, hi) => match l.sensors.readings[*s] {
+                a.values[slot] = match builtin {
+                    Builtin::Sonar(s, lo, hi) => match a.sensors.readings[*s] {
                         Reading::Range(r) => r.clamp(*lo, *hi),
                         _ => *hi,
                     },
-                    Builtin::Bumper(s) => f64::from(u8::from(matches!(l.sensors.readings[*s], Reading::Contact(true)))),
+                    Builtin::Bumper(s) => f64::from(u8::from(matches!(a.sensors.readings[*s], Reading::Contact(true)))),
                     Builtin::AnyBumper => f64::from(u8::from(
-                        l.sensors.readings.iter().any(|r| matches!(r, Reading::Contact(true))),
+                        a.sensors.readings.iter().any(|r| matches!(r, Reading::Contact(true))),
                     )),
-                    Builtin::Speed => odometry.map_or(l.state.u, |o| o.u),
-                    Builtin::YawRate => odometry.map_or(l.state.omega, |o| o.omega),
+                    Builtin::Speed => odometry.map_or(a.state.u, |o| o.u),
+                    Builtin::YawRate => odometry.map_or(a.state.omega, |o| o.omega),
                     Builtin::Time => t,
                     Builtin::GoalDistance => goal.map_or(f64::INFINITY, |g| (g - b).norm()),
-                    Builtin::GoalBearing => goal.map_or(0.0, |g| bearing(b, l.state.phi, g)),
-                    Builtin::GoalsLeft => (setup.goals.len() - l.goal) as f64,
-                    Builtin::RobotDistance => nearest(b, l.state.phi, others.iter().map(|o| o.0)).0,
-                    Builtin::RobotBearing => nearest(b, l.state.phi, others.iter().map(|o| o.0)).1,
+                    Builtin::GoalBearing => goal.map_or(0.0, |g| bearing(b, a.state.phi, g)),
+                    Builtin::GoalsLeft => (setup.goals.len() - a.goal) as f64,
+                    Builtin::RobotDistance | Builtin::RobotBearing => {
+                        let (d, br) =
+                            *robot_near.get_or_insert_with(|| nearest_bearing(b, a.state.phi, grid.nearest(b, i)));
+                        if matches!(builtin, Builtin::RobotDistance) {
+                            d
+                        } else {
+                            br
+                        }
+                    }
                     Builtin::ChargerDistance => cd,
                     Builtin::ChargerBearing => cb,
-                    Builtin::Charging => f64::from(u8::from(l.charging.is_some())),
-                    Builtin::Camera(s, color, what) => match &l.sensors.readings[*s] {
+                    Builtin::Charging => f64::from(u8::from(a.charging.is_some())),
+                    Builtin::Camera(s, color, what) => match &a.sensors.readings[*s] {
                         Reading::Blobs(blobs) => match (blobs.iter().find(|x| &x.color == color), what) {
                             (Some(x), 0) => x.bearing,
                             (Some(x), 1) => x.distance,
@@ -326,10 +385,10 @@ pub fn run(
                     Builtin::Wander => wander(Stream::new(seed, i as u64, 1 << 20), t),
                 };
             }
-            let c = &mut controllers[i];
-            c.complete(&mut l.values, i, t, callbacks);
+            let c = &mut a.controller;
+            c.complete(&mut a.values, i, t, callbacks);
             let decision = c.decide(
-                &l.values,
+                &a.values,
                 i,
                 t,
                 timing.control_period,
@@ -344,41 +403,62 @@ pub fn run(
                     Change::Activated(p) => (EventKind::PacketActivated, &c.packet_names[p]),
                     Change::Retired(p) => (EventKind::PacketRetired, &c.packet_names[p]),
                 };
-                l.record.events.push(Event {
+                a.record.events.push(Event {
                     t,
                     kind,
                     name: name.clone(),
                 });
             }
-            l.voltages = robot.driver.apply(decision.voltages);
-            // 3. Record this instant.
-            let s = &l.state;
-            let sample = robot.sample(s, l.voltages);
-            let mut row = vec![t, s.x, s.y, s.phi, s.u, s.omega, l.voltages.right, l.voltages.left];
-            row.extend([sample.currents.0, sample.currents.1, f64::from(u8::from(l.contact))]);
-            row.extend_from_slice(&l.values);
-            for u in &decision.utilitors {
-                row.push(u.map_or(f64::NAN, |u| u.response));
-                row.push(u.map_or(f64::NAN, |u| u.utility));
+            a.voltages = robot.driver.apply(decision.voltages);
+            if record {
+                let s = a.state;
+                let sample = robot.sample(&s, a.voltages);
+                let data = &mut a.record.data;
+                let mut col = 0;
+                let mut put = |v: f64| {
+                    data[col].push(v);
+                    col += 1;
+                };
+                for v in [
+                    t,
+                    s.x,
+                    s.y,
+                    s.phi,
+                    s.u,
+                    s.omega,
+                    a.voltages.right,
+                    a.voltages.left,
+                    sample.currents.0,
+                    sample.currents.1,
+                ] {
+                    put(v);
+                }
+                put(f64::from(u8::from(a.contact)));
+                for v in &a.values {
+                    put(*v);
+                }
+                for u in &decision.utilitors {
+                    put(u.map_or(f64::NAN, |u| u.response));
+                    put(u.map_or(f64::NAN, |u| u.utility));
+                }
+                for r in &decision.resultants {
+                    put(r.utilitor.response);
+                    put(r.utilitor.utility);
+                }
+                put(c.sequencer.top() as f64);
+                put(c.sequencer.active_packet().map_or(-1.0, |p| p as f64));
             }
-            for r in &decision.resultants {
-                row.push(r.utilitor.response);
-                row.push(r.utilitor.utility);
-            }
-            row.push(c.sequencer.top() as f64);
-            row.push(c.sequencer.active_packet().map_or(-1.0, |p| p as f64));
-            for (col, v) in l.record.data.iter_mut().zip(row) {
-                col.push(v);
-            }
-        }
-        let Some(&next) = instants.get(k + 1) else { break };
-        // 4. Move every robot over the period, against the snapshot of the others.
+        });
+        self.k += 1;
+        self.last_t = t;
+        let Some(next) = next else { return Ok(()) };
+        // Move, in parallel, against the snapshot of the other robots.
         let (n, h) = timing.substeps(next - t);
-        for (i, setup) in scenario.robots.iter().enumerate() {
-            let others = others_of(&bodies, i);
+        self.agents.par_iter_mut().enumerate().for_each(|(i, a)| {
+            let setup = &scenario.robots[i];
             let robot = &setup.robot;
-            let l = &mut live[i];
-            let e = l.voltages;
+            let bodies = Some((grid, i));
+            let e = a.voltages;
             let power = |s: &State| {
                 let p = robot.sample(s, e).power;
                 p.0 + p.1
@@ -386,96 +466,130 @@ pub fn run(
             let mut energy = 0.0;
             for j in 1..=n {
                 let now = t + j as f64 * h;
-                let before = l.state;
-                let moved = integrator.step(robot, &before, e, h);
-                let (after, blocked) = resolve(robot, world, now, &others, &before, moved);
+                let before = a.state;
+                let moved = Integrator::Rk4.step(robot, &before, e, h);
+                let (after, blocked) = resolve(robot, world, now, bodies, &before, moved);
                 if let Some(variable) = after.first_non_finite() {
-                    let value = after.to_array()[crate::robot::State::NAMES
-                        .iter()
-                        .position(|v| *v == variable)
-                        .unwrap_or(0)];
-                    return Err(RunError::NonFinite {
+                    let value = after.to_array()[State::NAMES.iter().position(|v| *v == variable).unwrap_or(0)];
+                    a.error = Some(RunError::NonFinite {
                         robot: setup.name.clone(),
                         variable,
                         value,
                         time: now,
                         step: k * n + j,
                     });
+                    return;
                 }
                 energy += 0.5 * h * (power(&before) + power(&after));
-                l.record.distance += (after.x - before.x).hypot(after.y - before.y);
-                if blocked && !l.contact {
-                    l.record.collisions += 1;
-                    l.record.events.push(Event {
+                a.record.distance += (after.x - before.x).hypot(after.y - before.y);
+                if blocked && !a.contact {
+                    a.record.collisions += 1;
+                    a.record.events.push(Event {
                         t: now,
                         kind: EventKind::Collision,
                         name: "obstacle".into(),
                     });
                 }
-                l.contact = blocked
-                    || (l.contact
+                a.contact = blocked
+                    || (a.contact
                         && touches(
                             world,
                             now,
-                            &others,
+                            bodies,
                             axle_center(robot, &after),
                             robot.spec.body_radius + RELEASE,
                         ));
-                l.state = after;
+                a.state = after;
             }
-            l.record.energy += energy;
-            // 5. Chargers, drives, goals.
-            let b = axle_center(robot, &l.state);
+            a.record.energy += energy;
+            let b = axle_center(robot, &a.state);
             let on = world.chargers.iter().position(|c| (b - c.centre).norm() <= c.radius);
-            match (l.charging, on) {
-                (None, Some(c)) => l.record.events.push(Event {
+            match (a.charging, on) {
+                (None, Some(c)) => a.record.events.push(Event {
                     t: next,
                     kind: EventKind::ChargingStarted,
                     name: format!("charger_{c}"),
                 }),
-                (Some(c), None) => l.record.events.push(Event {
+                (Some(c), None) => a.record.events.push(Event {
                     t: next,
                     kind: EventKind::ChargingFinished,
                     name: format!("charger_{c}"),
                 }),
                 _ => {}
             }
-            l.charging = on;
+            a.charging = on;
             let charge_w = on.map_or(0.0, |c| world.chargers[c].power);
-            controllers[i].update_drives(&l.values, next - t, energy, charge_w);
-            if let Some(g) = setup.goals.get(l.goal) {
+            a.controller.update_drives(&a.values, next - t, energy, charge_w);
+            if let Some(g) = setup.goals.get(a.goal) {
                 if (*g - b).norm() <= setup.goal_tolerance {
-                    l.record.events.push(Event {
+                    a.record.events.push(Event {
                         t: next,
                         kind: EventKind::GoalReached,
-                        name: format!("goal_{}", l.goal),
+                        name: format!("goal_{}", a.goal),
                     });
-                    l.goal += 1;
-                    l.record.goals_reached += 1;
+                    a.goal += 1;
+                    a.record.goals_reached += 1;
                 }
             }
+        });
+        // The first robot's error, in robot order: the same whatever the threads.
+        match self.agents.iter_mut().find_map(|a| a.error.take()) {
+            Some(e) => Err(e),
+            None => Ok(()),
         }
-        last_t = t;
+    }
+
+    /// The record of the run so far.
+    pub fn finish(self) -> Record {
+        let steps = self.k;
+        let robots = self
+            .agents
+            .into_iter()
+            .map(|a| {
+                let mut r = a.record;
+                r.final_pose = Pose::new(a.state.x, a.state.y, a.state.phi);
+                r.battery_final = a
+                    .controller
+                    .drives
+                    .iter()
+                    .position(|(d, _)| d.kind == crate::behaviour::drive::DriveKind::Battery)
+                    .map(|k| a.controller.levels[k]);
+                r
+            })
+            .collect();
+        Record {
+            robots,
+            steps,
+            seed: self.seed,
+            duration: self.duration,
+        }
+    }
+}
+
+/// Runs `scenario` for `duration` (default: the scenario's) with `seed` (default: the
+/// scenario's) on `threads` threads (default: all cores). `progress(fraction)` is called now and then.
+pub fn run(
+    scenario: &Scenario,
+    duration: Option<f64>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    callbacks: Option<&dyn Callbacks>,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Record, RunError> {
+    let mut engine = Engine::new(scenario, duration, seed, true)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| RunError::BadSetting {
+            name: "threads",
+            message: format!("cannot start the threads: {e}"),
+        })?;
+    while !engine.done() {
+        if engine.k % 200 == 0 {
+            progress(engine.fraction());
+        }
+        pool.install(|| engine.step(callbacks))?;
     }
     progress(1.0);
-    let robots = live
-        .into_iter()
-        .zip(&controllers)
-        .map(|(l, c)| {
-            let mut r = l.record;
-            r.final_pose = Pose::new(l.state.x, l.state.y, l.state.phi);
-            r.battery_final = c
-                .drives
-                .iter()
-                .position(|(d, _)| d.kind == crate::behaviour::drive::DriveKind::Battery)
-                .map(|k| c.levels[k]);
-            r
-        })
-        .collect();
-    Ok(Record {
-        robots,
-        steps: instants.len(),
-        seed,
-        duration,
-    })
+    Ok(engine.finish())
 }

@@ -6,10 +6,12 @@
 //! - [`moving`]: obstacles on paths ([`MovingObstacle`]).
 //! - [`ray`]: rays, hits and the primitive intersections.
 //! - [`scene`]: the assembled [`World`] with `raycast` and `is_free`.
+//! - [`disc_grid`]: the robots' bodies in a grid rebuilt every step ([`DiscGrid`]).
 //!
 //! Every query takes a time `t`, so moving obstacles are where they are at that instant.
 
 pub mod dda;
+pub mod disc_grid;
 pub mod map_file;
 pub mod moving;
 pub mod occupancy;
@@ -19,6 +21,7 @@ pub mod shape;
 pub mod shape_grid;
 pub mod spec;
 
+pub use disc_grid::{Bodies, DiscGrid};
 pub use moving::MovingObstacle;
 pub use occupancy::OccupancyGrid;
 pub use ray::{Hit, Ray};

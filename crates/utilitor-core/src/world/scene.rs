@@ -5,10 +5,11 @@ use std::path::Path;
 
 use serde::Deserialize;
 
+use super::disc_grid::Bodies;
 use super::map_file;
 use super::moving::MovingObstacle;
 use super::occupancy::OccupancyGrid;
-use super::ray::{ray_circle, Hit, Ray};
+use super::ray::{Hit, Ray};
 use super::shape::Shape;
 use super::shape_grid::ShapeGrid;
 use super::spec::WorldSpec;
@@ -201,9 +202,9 @@ impl World {
     }
 
     /// The first obstacle `ray` meets within `max` m at time `t` (moving obstacles where they
-    /// are then); `discs` are extra round obstacles (other robots). A ray starting inside an
+    /// are then); `bodies` are the other robots. A ray starting inside an
     /// obstacle hits at 0.
-    pub fn raycast(&self, ray: &Ray, max: f64, t: f64, discs: &[(Vec2, f64)]) -> Option<Hit> {
+    pub fn raycast(&self, ray: &Ray, max: f64, t: f64, bodies: Bodies<'_>) -> Option<Hit> {
         let mut best = self.statics.raycast(ray, max);
         for m in &self.maps {
             best = Hit::nearest(best, m.raycast(ray, best.map_or(max, |h| h.distance)));
@@ -211,8 +212,8 @@ impl World {
         for m in &self.moving {
             best = Hit::nearest(best, m.raycast(ray, max, t));
         }
-        for &(c, r) in discs {
-            best = Hit::nearest(best, ray_circle(ray, c, r, max));
+        if let Some((grid, me)) = bodies {
+            best = Hit::nearest(best, grid.raycast(ray, max, me));
         }
         best
     }
