@@ -129,27 +129,45 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from utilitor.run import Scenario, run
 
     scenario = Scenario.load(args.scenario)
-    result = run(scenario, seed=args.seed, duration=args.duration, progress=not args.quiet)
+    result = run(
+        scenario,
+        seed=args.seed,
+        duration=args.duration,
+        progress=not args.quiet,
+        threads=args.threads,
+        robots=args.robots,
+        record=args.record != "none",
+    )
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
-        written = [result.write_summary(out / "summary.json"), result.write_timeline(out / "timeline.csv")]
-        written.append(plot.run_path(result, out / "path.png"))
-        for i, r in enumerate(result.robots):
-            suffix = "" if len(result.robots) == 1 else f"_{r.name}"
-            written.append(plot.pattern_curves(result, out / f"patterns{suffix}.png", robot=i))
-            written.append(plot.timeline(result, out / f"timeline{suffix}.png", robot=i))
-            for t in args.phasors_at or [_busiest_instant(r)]:
-                written.append(plot.phasors(result, t, out / f"phasors{suffix}_t{t:g}.png", robot=i))
+        written = [result.write_summary(out / "summary.json")]
+        if args.record == "csv":
+            written.append(result.write_timeline(out / "timeline.csv"))
+            written.append(plot.run_path(result, out / "path.png"))
+            # Per-robot pictures for the first few robots: a swarm's are alike, and there would be thousands.
+            for i, r in enumerate(result.robots[:4]):
+                suffix = "" if len(result.robots) == 1 else f"_{r.name}"
+                written.append(plot.pattern_curves(result, out / f"patterns{suffix}.png", robot=i))
+                written.append(plot.timeline(result, out / f"timeline{suffix}.png", robot=i))
+                for t in args.phasors_at or [_busiest_instant(r)]:
+                    written.append(plot.phasors(result, t, out / f"phasors{suffix}_t{t:g}.png", robot=i))
     except OSError as e:
         raise UtilitorError(f"error: {out}: cannot write the results: {e.strerror or e}") from None
     if not args.quiet:
-        for r in result.robots:
+        for r in result.robots[:10]:
             battery = "" if r.battery_final is None else f", battery {100 * r.battery_final:.0f} %"
             print(
                 f"{r.name}: {r.distance:.1f} m, {r.collisions} collisions, {r.goals_reached} goals{battery}, "
                 f"{len(r.events)} events"
             )
+        if len(result.robots) > 10:
+            print(f"… and {len(result.robots) - 10} more robots (see summary.json)")
+        perf = result.performance
+        print(
+            f"{perf['robots']} robots × {perf['steps']} steps in {perf['wall_s']:.2f} s: "
+            f"{perf['robot_steps_per_s']:.0f} robot-steps/s on {perf['threads']} threads"
+        )
         for p in written:
             print(f"wrote {p}")
     return 0
@@ -312,6 +330,14 @@ def _parser() -> argparse.ArgumentParser:
         "--duration", type=_positive_float, metavar="S", help="seconds to simulate (default: the scenario's)"
     )
     r.add_argument("--phasors-at", type=float, nargs="+", metavar="T", help="times of the phasor pictures")
+    r.add_argument("--robots", type=int, metavar="N", help="N copies of the first robot at random free poses")
+    r.add_argument("--threads", type=int, metavar="N", help="threads to step the robots on (default: all cores)")
+    r.add_argument(
+        "--record",
+        choices=("csv", "none"),
+        default="csv",
+        help="csv: timeline.csv and pictures (default); none: summary.json only",
+    )
     r.add_argument("--quiet", action="store_true", help="no progress bar, print nothing on success")
     r.set_defaults(run=_cmd_run)
 

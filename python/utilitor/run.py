@@ -13,6 +13,7 @@ import json
 import math
 import os
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -127,6 +128,8 @@ class Run:
         self.steps = steps
         self.seed = seed
         self.duration = duration
+        #: Speed of the run: robot_steps_per_s, wall_s, threads, steps, robots.
+        self.performance: dict[str, Any] = {}
 
     def summary(self) -> dict[str, Any]:
         """What ``summary.json`` holds."""
@@ -135,6 +138,7 @@ class Run:
             "seed": self.seed,
             "duration": self.duration,
             "robots": [r.summary() for r in self.robots],
+            "performance": self.performance,
         }
 
     def write_summary(self, path: str | os.PathLike[str]) -> Path:
@@ -219,6 +223,8 @@ def run(
     patterns: dict[str, Any] | None = None,
     progress: bool = False,
     threads: int | None = None,
+    robots: int | None = None,
+    record: bool = True,
 ) -> Run:
     """Runs a scenario (a :class:`Scenario`, a file, or a built-in's name).
 
@@ -232,9 +238,24 @@ def run(
     'script_pushed'
     """
     sc = scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
+    if robots is not None:
+        sc = Scenario(sc._core.with_copies(int(robots)), sc.source)
     callback = _progress_bar(f"run {sc.meta['name']}", progress)
-    robots, steps, used_seed, used_duration = _core.run(sc._core, duration, seed, stimuli, patterns, callback, threads)
-    return Run(sc, [RobotRun(**_robot(r)) for r in robots], steps, used_seed, used_duration)
+    start = time.perf_counter()
+    out, steps, used_seed, used_duration = _core.run(
+        sc._core, duration, seed, stimuli, patterns, callback, threads, record
+    )
+    wall = time.perf_counter() - start
+    result = Run(sc, [RobotRun(**_robot(r)) for r in out], steps, used_seed, used_duration)
+    n = len(result.robots)
+    result.performance = {
+        "robot_steps_per_s": n * steps / wall if wall > 0 else None,
+        "wall_s": wall,
+        "threads": threads or os.cpu_count(),
+        "steps": steps,
+        "robots": n,
+    }
+    return result
 
 
 def _robot(r: dict[str, Any]) -> dict[str, Any]:

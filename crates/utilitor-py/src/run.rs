@@ -37,6 +37,16 @@ impl PyScenario {
         Ok(d)
     }
 
+    /// This scenario with `n` copies of its first robot at random free poses.
+    fn with_copies(&self, n: usize) -> PyResult<Self> {
+        if n == 0 {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "error: --robots: must be at least 1",
+            ));
+        }
+        Ok(PyScenario(self.0.with_copies(n)))
+    }
+
     /// The world of the scenario.
     fn world(&self) -> crate::world::PyWorld {
         crate::world::PyWorld(self.0.world.clone())
@@ -161,7 +171,7 @@ impl Callbacks for PyCallbacks {
 /// columns (numpy arrays), events and names.
 #[pyfunction]
 #[allow(clippy::too_many_arguments, reason = "mirrors the keywords of utilitor.run")]
-#[pyo3(signature = (scenario, duration = None, seed = None, stimuli = None, patterns = None, progress = None, threads = None))]
+#[pyo3(signature = (scenario, duration = None, seed = None, stimuli = None, patterns = None, progress = None, threads = None, record = true))]
 pub fn run<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
@@ -171,6 +181,7 @@ pub fn run<'py>(
     patterns: Option<Bound<'py, PyDict>>,
     progress: Option<Bound<'py, PyAny>>,
     threads: Option<usize>,
+    record: bool,
 ) -> PyResult<(Bound<'py, PyList>, usize, u64, f64)> {
     let external = stimuli.is_some() || patterns.is_some();
     let callbacks = PyCallbacks {
@@ -187,7 +198,7 @@ pub fn run<'py>(
             }
         };
         let cb: Option<&dyn Callbacks> = if external { Some(&callbacks) } else { None };
-        sim::run(&scenario.0, duration, seed, threads, cb, &mut report)
+        sim::run(&scenario.0, duration, seed, threads, record, cb, &mut report)
     });
     if let Some(err) = PyErr::take(py) {
         return Err(err);

@@ -151,6 +151,8 @@ pub struct Engine<'s> {
     seed: u64,
     duration: f64,
     record: bool,
+    /// A bound on any robot's speed, m/s: 1.5 × the fastest top speed.
+    speed_bound: f64,
 }
 
 impl<'s> Engine<'s> {
@@ -175,9 +177,10 @@ impl<'s> Engine<'s> {
         }
         let seed = seed.unwrap_or(scenario.meta.seed);
         let world = &scenario.world;
+        let starts = scenario.starts(seed)?;
         let mut agents = Vec::with_capacity(scenario.robots.len());
         for (i, setup) in scenario.robots.iter().enumerate() {
-            let p = setup.start;
+            let p = starts[i];
             let state = State {
                 x: p.position.x,
                 y: p.position.y,
@@ -260,6 +263,12 @@ impl<'s> Engine<'s> {
                 });
             }
         }
+        let speed_bound = 1.5
+            * scenario
+                .robots
+                .iter()
+                .map(|r| r.robot.top_speed().abs())
+                .fold(0.0, f64::max);
         Ok(Engine {
             instants: timing.instants(duration),
             scenario,
@@ -270,6 +279,7 @@ impl<'s> Engine<'s> {
             seed,
             duration,
             record,
+            speed_bound,
         })
     }
 
@@ -454,6 +464,7 @@ impl<'s> Engine<'s> {
         let Some(next) = next else { return Ok(()) };
         // Move, in parallel, against the snapshot of the other robots.
         let (n, h) = timing.substeps(next - t);
+        let speed_bound = self.speed_bound;
         self.agents.par_iter_mut().enumerate().for_each(|(i, a)| {
             let setup = &scenario.robots[i];
             let robot = &setup.robot;
@@ -464,11 +475,21 @@ impl<'s> Engine<'s> {
                 p.0 + p.1
             };
             let mut energy = 0.0;
+            // Nothing within reach this period (this robot's, another's, a moving obstacle's): the
+            // steps need no contact checks. Reach is bounded by 1.5 × the fastest top speed.
+            let span = next - t;
+            let reach = (speed_bound.max(a.state.u.abs() * 1.5) + world.max_moving_speed()) * span + 0.01;
+            let radius = robot.spec.body_radius;
+            let clear = !a.contact && !touches(world, t, bodies, axle_center(robot, &a.state), radius + 2.0 * reach);
             for j in 1..=n {
                 let now = t + j as f64 * h;
                 let before = a.state;
                 let moved = Integrator::Rk4.step(robot, &before, e, h);
-                let (after, blocked) = resolve(robot, world, now, bodies, &before, moved);
+                let (after, blocked) = if clear {
+                    (moved, false)
+                } else {
+                    resolve(robot, world, now, bodies, &before, moved)
+                };
                 if let Some(variable) = after.first_non_finite() {
                     let value = after.to_array()[State::NAMES.iter().position(|v| *v == variable).unwrap_or(0)];
                     a.error = Some(RunError::NonFinite {
@@ -567,16 +588,18 @@ impl<'s> Engine<'s> {
 }
 
 /// Runs `scenario` for `duration` (default: the scenario's) with `seed` (default: the
-/// scenario's) on `threads` threads (default: all cores). `progress(fraction)` is called now and then.
+/// scenario's) on `threads` threads (default: all cores), keeping each robot's timeline when
+/// `record`. `progress(fraction)` is called now and then.
 pub fn run(
     scenario: &Scenario,
     duration: Option<f64>,
     seed: Option<u64>,
     threads: Option<usize>,
+    record: bool,
     callbacks: Option<&dyn Callbacks>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Record, RunError> {
-    let mut engine = Engine::new(scenario, duration, seed, true)?;
+    let mut engine = Engine::new(scenario, duration, seed, record)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()

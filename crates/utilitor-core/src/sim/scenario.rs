@@ -24,8 +24,9 @@ use crate::behaviour::Controller;
 use crate::math::{Pose, Vec2};
 use crate::robot::{Robot, RobotSpec};
 use crate::scenario::{did_you_mean, Check, Document, FieldPath, Issue, LoadError, Node, Validate, Value};
-use crate::sim::Timing;
-use crate::world::World;
+use crate::sensing::rng::Stream;
+use crate::sim::{RunError, Timing};
+use crate::world::{DiscGrid, World};
 
 /// A built-in scenario: (name, one-line summary, file).
 pub const BUILTIN: [(&str, &str, &str); 4] = [
@@ -106,7 +107,14 @@ struct RobotEntry {
     name: Option<String>,
     #[allow(dead_code, reason = "read by RobotSpec")]
     robot: serde::de::IgnoredAny,
-    pose: [f64; 3],
+    #[serde(default)]
+    pose: Option<[f64; 3]>,
+    #[serde(default = "one")]
+    count: usize,
+    #[serde(default)]
+    placement: Placement,
+    #[serde(default)]
+    area: Option<[f64; 4]>,
     #[serde(default)]
     goals: Vec<[f64; 2]>,
     #[serde(default = "tolerance")]
@@ -119,11 +127,42 @@ fn tolerance() -> f64 {
     0.3
 }
 
+fn one() -> usize {
+    1
+}
+
+/// Where a robot starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Placement {
+    /// At its `pose`.
+    #[default]
+    Given,
+    /// At a random free pose (from the run's seed), not overlapping obstacles or other robots.
+    RandomFree,
+}
+
 impl Validate for RobotEntry {
     fn validate(&self, path: &FieldPath, issues: &mut Vec<Issue>) {
         let mut c = Check::new(path, issues);
-        for v in self.pose {
+        for v in self.pose.unwrap_or_default() {
             c.finite("pose", v);
+        }
+        match (self.placement, self.pose, self.count) {
+            (Placement::Given, None, _) => c.fail("pose", "give `pose: [x, y, phi]`, or `placement: random_free`"),
+            (Placement::Given, Some(_), n) if n != 1 => c.fail(
+                "count",
+                format!("{n} robots at one pose would overlap: add `placement: random_free`"),
+            ),
+            _ => {}
+        }
+        if !(1..=1_000_000).contains(&self.count) {
+            c.fail("count", format!("must be from 1 to 1000000, got {}", self.count));
+        }
+        if let Some([x0, y0, x1, y1]) = self.area {
+            if !(x0 < x1 && y0 < y1) {
+                c.fail("area", "must be [xmin, ymin, xmax, ymax] with min < max");
+            }
         }
         for g in self.goals.iter().flatten() {
             c.finite("goals", *g);
@@ -139,8 +178,12 @@ pub struct RobotSetup {
     pub name: String,
     /// The robot.
     pub robot: Robot,
-    /// Start pose of G.
+    /// Start pose of G (with `Placement::Given`).
     pub start: Pose,
+    /// How the start pose is chosen.
+    pub placement: Placement,
+    /// Where random placement draws from (default: the world's extent).
+    pub area: Option<[f64; 4]>,
     /// Goals, in order.
     pub goals: Vec<Vec2>,
     /// A goal is reached within this distance of B, m.
@@ -267,17 +310,27 @@ impl Scenario {
                 }
                 None => compile(doc, behaviour_node, &path.key("behaviour"), &robot, names)?,
             };
-            let [x, y, phi] = entry.pose;
+            let [x, y, phi] = entry.pose.unwrap_or_default();
             let name = entry.name.unwrap_or_else(|| robot.spec.name.clone());
-            robots.push(RobotSetup {
-                name,
+            let setup = RobotSetup {
+                name: name.clone(),
                 start: Pose::new(x, y, phi),
+                placement: entry.placement,
+                area: entry.area,
                 goals: entry.goals.iter().map(|g| Vec2::new(g[0], g[1])).collect(),
                 goal_tolerance: entry.goal_tolerance,
                 controller,
                 builtins: layout.into_iter().map(|(_, b)| b).collect(),
                 robot,
-            });
+            };
+            if entry.count == 1 {
+                robots.push(setup);
+            } else {
+                robots.extend((0..entry.count).map(|k| RobotSetup {
+                    name: format!("{name}_{k}"),
+                    ..setup.clone()
+                }));
+            }
         }
         let timing = Timing {
             dt: meta.dt,
@@ -290,5 +343,75 @@ impl Scenario {
             robots,
             source: doc.name.clone(),
         })
+    }
+}
+
+impl Scenario {
+    /// This scenario with `n` copies of its first robot, placed at random free poses.
+    pub fn with_copies(&self, n: usize) -> Scenario {
+        let first = &self.robots[0];
+        let robots = (0..n)
+            .map(|k| RobotSetup {
+                name: format!("{}_{k}", first.name),
+                placement: Placement::RandomFree,
+                ..first.clone()
+            })
+            .collect();
+        Scenario { robots, ..self.clone() }
+    }
+
+    /// Every robot's start pose of G for a run seeded `seed`: given ones as they are, random ones
+    /// drawn in robot order, each where its body (about B) is clear of the world and of the robots
+    /// placed before it, by 2 cm.
+    pub fn starts(&self, seed: u64) -> Result<Vec<Pose>, RunError> {
+        const CLEAR: f64 = 0.02;
+        let (lo, hi) = self.world.extent();
+        let mut bodies: Vec<(Vec2, f64)> = Vec::with_capacity(self.robots.len());
+        let mut grid = DiscGrid::default();
+        let mut filed = 0;
+        let mut poses = Vec::with_capacity(self.robots.len());
+        for (i, r) in self.robots.iter().enumerate() {
+            let radius = r.robot.spec.body_radius;
+            let b = r.robot.spec.com_offset;
+            let pose = match r.placement {
+                Placement::Given => r.start,
+                Placement::RandomFree => {
+                    if bodies.len() >= 2 * filed.max(32) {
+                        grid.rebuild(bodies.iter().copied());
+                        filed = bodies.len();
+                    }
+                    let [x0, y0, x1, y1] = r.area.unwrap_or([lo.x, lo.y, hi.x, hi.y]);
+                    let stream = Stream::new(seed, i as u64, 1 << 21);
+                    let free = |p: Vec2| {
+                        self.world.is_free(p, radius + CLEAR, 0.0)
+                            && !(filed > 0 && grid.touches(p, radius + CLEAR, usize::MAX))
+                            && bodies[filed..]
+                                .iter()
+                                .all(|&(c, rc)| (c - p).norm() >= rc + radius + CLEAR)
+                    };
+                    let found = (0..10_000u64).find_map(|k| {
+                        let p = Vec2::new(
+                            x0 + (x1 - x0) * stream.uniform(k, 0),
+                            y0 + (y1 - y0) * stream.uniform(k, 1),
+                        );
+                        let yaw = std::f64::consts::TAU * stream.uniform(k, 2) - std::f64::consts::PI;
+                        free(p).then(|| Pose {
+                            position: p + Vec2::from_angle(yaw) * b,
+                            yaw,
+                        })
+                    });
+                    found.ok_or_else(|| RunError::BadSetting {
+                        name: "placement",
+                        message: format!(
+                            "no free place for robot '{}' in 10000 tries: fewer robots, or a larger `area`",
+                            r.name
+                        ),
+                    })?
+                }
+            };
+            bodies.push((pose.position - Vec2::from_angle(pose.yaw) * b, radius));
+            poses.push(pose);
+        }
+        Ok(poses)
     }
 }

@@ -225,6 +225,11 @@ impl World {
             && self.moving.iter().all(|m| m.distance(p, t) > radius)
     }
 
+    /// The fastest moving obstacle's speed, m/s (0 when none moves).
+    pub fn max_moving_speed(&self) -> f64 {
+        self.moving.iter().map(|m| m.speed).fold(0.0, f64::max)
+    }
+
     /// A box that holds every static shape, map and moving path: (min, max).
     pub fn extent(&self) -> (Vec2, Vec2) {
         let mut pts: Vec<Vec2> = self

@@ -1,0 +1,71 @@
+"""The reference workload of the benchmarks, identical for every simulator.
+
+A 20 × 20 m walled arena with 50 static obstacles (25 circles of radius 0.3 m and 25 boxes of
+0.6 m) placed from a fixed seed; N robots of radius 0.2 m at free random poses; 8 range sensors
+evenly round the body (max 3 m, one ray — or a 15° cone of 5 rays); an avoidance rule: forward
+speed scaled by the nearest front reading, turn by left − right; control period 0.05 s.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+ARENA = 10.0  # half side, m
+RADIUS = 0.2  # robot radius, m
+RANGE = 3.0  # sensor range, m
+PERIOD = 0.05  # control period, s
+
+
+def obstacles(seed: int = 7) -> tuple[list[tuple[float, float, float]], list[tuple[float, float, float]]]:
+    """25 circles (x, y, r = 0.3) and 25 boxes (x, y, yaw) of side 0.6 m, from a fixed seed."""
+    rng = np.random.default_rng(seed)
+    placed: list[tuple[float, float]] = []
+
+    def spot() -> tuple[float, float]:
+        while True:
+            p = rng.uniform(-ARENA + 1.0, ARENA - 1.0, 2)
+            if all(np.hypot(*(p - q)) > 1.2 for q in placed):
+                placed.append((float(p[0]), float(p[1])))
+                return placed[-1]
+
+    circles = [(*spot(), 0.3) for _ in range(25)]
+    boxes = [(*spot(), float(rng.uniform(0, np.pi))) for _ in range(25)]
+    return circles, boxes
+
+
+def scenario_yaml(n: int, cone: bool, dt: float) -> str:
+    """The workload as a utilitor scenario: the rule written as BSA patterns."""
+    circles, boxes = obstacles()
+    rays = "rays: 5, field_of_view: 0.2618" if cone else "rays: 1, field_of_view: 0.01"
+    sensors = f"{{name: r, type: sonar_array, array: ring-8, {rays}, min_range: 0.01, max_range: 3.0}}"
+    c = ", ".join(f"{{center: [{x:.4f}, {y:.4f}], radius: {r}}}" for x, y, r in circles)
+    b = ", ".join(f"{{center: [{x:.4f}, {y:.4f}], size: [0.6, 0.6], yaw: {a:.4f}}}" for x, y, a in boxes)
+    return f"""\
+scenario: {{name: bench, duration: 50.0, seed: 1, control_period: {PERIOD}, dt: {dt}}}
+world:
+  bounds: [-{ARENA}, -{ARENA}, {ARENA}, {ARENA}]
+  circles: [{c}]
+  boxes: [{b}]
+robots:
+  - name: bot
+    count: {n}
+    placement: random_free
+    robot: {{preset: pioneer-p3dx, body_radius: {RADIUS}, sensors: [{sensors}]}}
+    behaviour:
+      stimuli:
+        - {{name: front, min: [r_0, r_1, r_7]}}
+        - {{name: balance, difference: [r_2, r_6]}}
+      patterns:
+        - name: forward
+          stimulus: front
+          dof: translate
+          response: {{linear: {{from: [0.0, 0.0], to: [3.0, 0.8]}}}}
+          utility: {{constant: 1.0}}
+        - name: turn
+          stimulus: balance
+          dof: rotate
+          response: {{linear: {{from: [-3.0, -0.6], to: [3.0, 0.6]}}}}
+          utility: {{constant: 1.0}}
+      packets: [{{name: avoid, patterns: [forward, turn]}}]
+      scripts: [{{name: default, packets: [avoid]}}]
+"""
