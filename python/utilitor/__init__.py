@@ -17,6 +17,7 @@ from utilitor.drive import CSV_COLUMNS, DEMO_DURATION, Trajectory, demo_schedule
 from utilitor.errors import LoadError, MissingFileError, RunError, UtilitorError
 from utilitor.robot import Preset, Robot, presets
 from utilitor.run import Run, Scenario, run, scenario_text, scenarios
+from utilitor.simulation import Simulation
 from utilitor.world import World
 
 __all__ = [
@@ -29,6 +30,7 @@ __all__ = [
     "Run",
     "RunError",
     "Scenario",
+    "Simulation",
     "Trajectory",
     "UtilitorError",
     "World",

@@ -7,6 +7,7 @@ mod drive;
 mod errors;
 mod robot;
 mod run;
+mod simulation;
 mod world;
 
 #[pymodule]
@@ -14,6 +15,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<world::PyWorld>()?;
     m.add_class::<run::PyScenario>()?;
+    m.add_class::<simulation::PySimulation>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(run::synthesize, m)?)?;

@@ -37,6 +37,13 @@ impl PyScenario {
         Ok(d)
     }
 
+    /// Parses scenario text; `name` is what messages call it, `dir` where relative paths start.
+    #[staticmethod]
+    fn from_text(name: &str, text: &str, dir: std::path::PathBuf) -> PyResult<Self> {
+        let doc = utilitor_core::scenario::Document::from_text(name, text, dir).map_err(load_error)?;
+        Ok(PyScenario(Scenario::from_document(&doc).map_err(load_error)?))
+    }
+
     /// This scenario with `n` copies of its first robot at random free poses.
     fn with_copies(&self, n: usize) -> PyResult<Self> {
         if n == 0 {
@@ -204,38 +211,7 @@ pub fn run<'py>(
         return Err(err);
     }
     let record = record.map_err(run_error)?;
-    let robots = PyList::empty(py);
-    for r in record.robots {
-        let d = PyDict::new(py);
-        d.set_item("name", &r.name)?;
-        let cols = PyDict::new(py);
-        for (name, data) in r.columns.iter().zip(r.data) {
-            cols.set_item(name, data.into_pyarray(py))?;
-        }
-        d.set_item("columns", cols)?;
-        d.set_item("order", r.columns)?;
-        d.set_item(
-            "events",
-            r.events
-                .iter()
-                .map(|e| (e.t, e.kind.key(), e.name.clone()))
-                .collect::<Vec<_>>(),
-        )?;
-        d.set_item("scripts", r.scripts)?;
-        d.set_item("packets", r.packets)?;
-        d.set_item("patterns", r.patterns)?;
-        d.set_item("stimuli", r.stimuli)?;
-        d.set_item("distance", r.distance)?;
-        d.set_item("collisions", r.collisions)?;
-        d.set_item(
-            "final_pose",
-            (r.final_pose.position.x, r.final_pose.position.y, r.final_pose.yaw),
-        )?;
-        d.set_item("battery_final", r.battery_final)?;
-        d.set_item("goals_reached", r.goals_reached)?;
-        d.set_item("energy", r.energy)?;
-        robots.append(d)?;
-    }
+    let robots = record_to_py(py, &record)?;
     Ok((robots, record.steps, record.seed, record.duration))
 }
 
@@ -251,4 +227,41 @@ pub fn synthesize(utilitors: Vec<(f64, f64)>) -> (f64, f64) {
     use utilitor_core::behaviour::{synthesize, Utilitor};
     let r = synthesize(utilitors.into_iter().map(|(rho, u)| Utilitor::new(rho, u)));
     (r.utilitor.response, r.utilitor.utility)
+}
+
+/// Each robot's record as a dict of numpy columns, events and names.
+pub fn record_to_py<'py>(py: Python<'py>, record: &sim::Record) -> PyResult<Bound<'py, PyList>> {
+    let robots = PyList::empty(py);
+    for r in &record.robots {
+        let d = PyDict::new(py);
+        d.set_item("name", &r.name)?;
+        let cols = PyDict::new(py);
+        for (name, data) in r.columns.iter().zip(&r.data) {
+            cols.set_item(name, data.clone().into_pyarray(py))?;
+        }
+        d.set_item("columns", cols)?;
+        d.set_item("order", &r.columns)?;
+        d.set_item(
+            "events",
+            r.events
+                .iter()
+                .map(|e| (e.t, e.kind.key(), e.name.clone()))
+                .collect::<Vec<_>>(),
+        )?;
+        d.set_item("scripts", &r.scripts)?;
+        d.set_item("packets", &r.packets)?;
+        d.set_item("patterns", &r.patterns)?;
+        d.set_item("stimuli", &r.stimuli)?;
+        d.set_item("distance", r.distance)?;
+        d.set_item("collisions", r.collisions)?;
+        d.set_item(
+            "final_pose",
+            (r.final_pose.position.x, r.final_pose.position.y, r.final_pose.yaw),
+        )?;
+        d.set_item("battery_final", r.battery_final)?;
+        d.set_item("goals_reached", r.goals_reached)?;
+        d.set_item("energy", r.energy)?;
+        robots.append(d)?;
+    }
+    Ok(robots)
 }

@@ -134,6 +134,8 @@ struct Agent {
     voltages: Voltages,
     record: RobotRecord,
     error: Option<RunError>,
+    /// Voltages commanded from outside (an external controller), instead of the behaviour's.
+    external: Option<Voltages>,
 }
 
 fn nearest_bearing(from: Vec2, yaw: f64, to: Option<Vec2>) -> (f64, f64) {
@@ -141,8 +143,8 @@ fn nearest_bearing(from: Vec2, yaw: f64, to: Option<Vec2>) -> (f64, f64) {
 }
 
 /// A scenario being run, one control period at a time.
-pub struct Engine<'s> {
-    scenario: &'s Scenario,
+pub struct Engine {
+    scenario: std::sync::Arc<Scenario>,
     agents: Vec<Agent>,
     grid: DiscGrid,
     instants: Vec<f64>,
@@ -155,11 +157,11 @@ pub struct Engine<'s> {
     speed_bound: f64,
 }
 
-impl<'s> Engine<'s> {
+impl Engine {
     /// Sets `scenario` up to run for `duration` (default: the scenario's) with `seed` (default:
     /// the scenario's); `record` keeps every row of every robot's timeline.
     pub fn new(
-        scenario: &'s Scenario,
+        scenario: std::sync::Arc<Scenario>,
         duration: Option<f64>,
         seed: Option<u64>,
         record: bool,
@@ -241,6 +243,7 @@ impl<'s> Engine<'s> {
                 },
                 controller: c,
                 error: None,
+                external: None,
             });
         }
         let mut grid = DiscGrid::default();
@@ -303,13 +306,56 @@ impl<'s> Engine<'s> {
         self.agents.iter().map(|a| &a.state)
     }
 
+    /// Commands each robot's motors from outside from now on, `(E_r, E_l)` per robot in order,
+    /// through its driver, instead of its behaviour's voltages (which are still computed).
+    pub fn set_voltages(&mut self, volts: &[(f64, f64)]) -> Result<(), RunError> {
+        if volts.len() != self.agents.len() {
+            return Err(RunError::BadSetting {
+                name: "voltages",
+                message: format!(
+                    "one (e_right, e_left) per robot: {} robots, got {}",
+                    self.agents.len(),
+                    volts.len()
+                ),
+            });
+        }
+        for (a, &(right, left)) in self.agents.iter_mut().zip(volts) {
+            a.external = Some(Voltages { right, left });
+        }
+        Ok(())
+    }
+
+    /// Hands the motors back to the behaviours.
+    pub fn release(&mut self) {
+        for a in &mut self.agents {
+            a.external = None;
+        }
+    }
+
+    /// Each robot's latest sonar readings (REP 117), in sensor order.
+    pub fn sonar_readings(&self) -> impl Iterator<Item = impl Iterator<Item = f64> + '_> + '_ {
+        self.agents.iter().map(|a| {
+            a.sensors.readings.iter().filter_map(|r| match r {
+                Reading::Range(v) => Some(*v),
+                _ => None,
+            })
+        })
+    }
+
+    /// Number of robots.
+    pub fn robots(&self) -> usize {
+        self.agents.len()
+    }
+
     /// One control instant: sense and decide (recording the instant), then move to the next.
     pub fn step(&mut self, callbacks: Option<&dyn Callbacks>) -> Result<(), RunError> {
         let Some(&t) = self.instants.get(self.k) else {
             return Ok(());
         };
         let next = self.instants.get(self.k + 1).copied();
-        let (scenario, seed, record, last_t, k) = (self.scenario, self.seed, self.record, self.last_t, self.k);
+        let shared = self.scenario.clone();
+        let scenario: &Scenario = &shared;
+        let (seed, record, last_t, k) = (self.seed, self.record, self.last_t, self.k);
         let world = &scenario.world;
         let timing = scenario.timing;
         self.grid.rebuild(
@@ -419,7 +465,7 @@ impl<'s> Engine<'s> {
                     name: name.clone(),
                 });
             }
-            a.voltages = robot.driver.apply(decision.voltages);
+            a.voltages = robot.driver.apply(a.external.unwrap_or(decision.voltages));
             if record {
                 let s = a.state;
                 let sample = robot.sample(&s, a.voltages);
@@ -560,6 +606,31 @@ impl<'s> Engine<'s> {
         }
     }
 
+    /// The record of the run so far, keeping the engine.
+    pub fn record(&self) -> Record {
+        let robots = self
+            .agents
+            .iter()
+            .map(|a| {
+                let mut r = a.record.clone();
+                r.final_pose = Pose::new(a.state.x, a.state.y, a.state.phi);
+                r.battery_final = a
+                    .controller
+                    .drives
+                    .iter()
+                    .position(|(d, _)| d.kind == crate::behaviour::drive::DriveKind::Battery)
+                    .map(|k| a.controller.levels[k]);
+                r
+            })
+            .collect();
+        Record {
+            robots,
+            steps: self.k,
+            seed: self.seed,
+            duration: self.time(),
+        }
+    }
+
     /// The record of the run so far.
     pub fn finish(self) -> Record {
         let steps = self.k;
@@ -599,20 +670,41 @@ pub fn run(
     callbacks: Option<&dyn Callbacks>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Record, RunError> {
-    let mut engine = Engine::new(scenario, duration, seed, record)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| RunError::BadSetting {
-            name: "threads",
-            message: format!("cannot start the threads: {e}"),
-        })?;
+    let mut engine = Engine::new(std::sync::Arc::new(scenario.clone()), duration, seed, record)?;
+    let pool = Threads::new(threads)?;
     while !engine.done() {
         if engine.k % 200 == 0 {
             progress(engine.fraction());
         }
-        pool.install(|| engine.step(callbacks))?;
+        pool.run(|| engine.step(callbacks))?;
     }
     progress(1.0);
     Ok(engine.finish())
+}
+
+/// The threads a run steps its robots on.
+pub struct Threads(rayon::ThreadPool);
+
+impl Threads {
+    /// `n` threads (`None`: one per core).
+    pub fn new(n: Option<usize>) -> Result<Self, RunError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n.unwrap_or(0))
+            .build()
+            .map_err(|e| RunError::BadSetting {
+                name: "threads",
+                message: format!("cannot start the threads: {e}"),
+            })?;
+        Ok(Threads(pool))
+    }
+
+    /// Runs `f` with these threads.
+    pub fn run<T: Send>(&self, f: impl FnOnce() -> T + Send) -> T {
+        self.0.install(f)
+    }
+
+    /// How many threads.
+    pub fn count(&self) -> usize {
+        self.0.current_num_threads()
+    }
 }

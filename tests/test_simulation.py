@@ -1,0 +1,61 @@
+"""utilitor.Simulation: stepping a scenario from Python, arrays out, voltages in."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import utilitor
+
+OPEN = {
+    "scenario": {"name": "open", "duration": 20.0, "seed": 1},
+    "world": {"bounds": [-50, -50, 50, 50]},
+    "robots": [
+        {
+            "name": "hobby",
+            "robot": {"preset": "hobby-2wd"},
+            "count": 3,
+            "placement": "random_free",
+            "area": [-20, -20, 20, 20],
+            "behaviour": {
+                "patterns": [
+                    {
+                        "name": "stop",
+                        "stimulus": "time",
+                        "dof": "translate",
+                        "response": {"constant": 0.0},
+                        "utility": {"constant": 1.0},
+                    }
+                ],
+                "packets": [{"name": "rest", "patterns": ["stop"]}],
+                "scripts": [{"name": "default", "packets": ["rest"]}],
+            },
+        }
+    ],
+}
+
+
+def test_external_voltages_drive_the_model_and_release_hands_back():
+    sim = utilitor.Simulation.from_scenario(OPEN, threads=2)
+    assert sim.poses().shape == (3, 3) and sim.velocities().shape == (3, 2) and sim.threads == 2
+    sim.set_voltages(np.full((3, 2), 3.0))
+    sim.step(60)  # 3 s: many time constants of the hobby robot
+    # Straight line at 3 V: u_ss = r·E/a4 = 0.0325·3/0.34008
+    np.testing.assert_allclose(sim.velocities()[:, 0], 0.0325 * 3 / 0.340083, rtol=1e-3)
+    np.testing.assert_allclose(sim.velocities()[:, 1], 0.0, atol=1e-9)
+    assert sim.time == pytest.approx(3.0)
+    sim.release()
+    sim.step(40)  # the behaviour says stop
+    np.testing.assert_allclose(sim.velocities()[:, 0], 0.0, atol=1e-3)
+    with pytest.raises(utilitor.RunError, match="one \\(e_right, e_left\\) per robot: 3 robots, got 2"):
+        sim.set_voltages(np.zeros((2, 2)))
+
+
+def test_stepping_matches_a_run_and_readings_have_one_column_per_sonar():
+    sim = utilitor.Simulation.from_scenario("wander", robots=5, record=True)
+    # A 60 s scenario at 50 ms: instants 0, 0.05, …, 60, one step each.
+    assert sim.step(1000) == 1000 and not sim.done
+    assert sim.step(1000) == 201 and sim.done
+    assert sim.readings().shape == (5, 5)  # front-arc-5
+    run = utilitor.run("wander", robots=5)
+    np.testing.assert_array_equal(sim.poses(), [r.final_pose for r in run.robots])
+    np.testing.assert_array_equal(sim.run().robots[3]["x"], run.robots[3]["x"])
