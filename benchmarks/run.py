@@ -27,6 +27,10 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+# OpenBLAS's idle threads spin and take cores from the simulators on a 2-core machine; no
+# simulator here does BLAS work, so every measurement runs with one OpenBLAS thread.
+ENV = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+
 SIMULATORS = {
     "utilitor-bsa": "utilitor: the rule as BSA patterns, RK4 voltage model at dt = T/2, 8 one-ray sonars",
     "utilitor-full": "utilitor: IVWAN-like, RK4 voltage model at dt = 1 ms, 8 sonars of 5-ray 15° cones",
@@ -53,8 +57,10 @@ def measure(sim: str, n: int, steps: int) -> dict:
             f = Path(d) / "bench.yaml"
             f.write_text(scenario_yaml(n, cone=cone, dt=0.001 if cone else PERIOD / 2))
             sc = utilitor.Scenario.load(f)
-        run = utilitor.run(sc, duration=steps * PERIOD, record=False)
-        wall = run.performance["wall_s"]
+        sim = utilitor.Simulation.from_scenario(sc, duration=steps * PERIOD)  # placement happens here
+        start = time.perf_counter()
+        sim.step(steps)
+        wall = time.perf_counter() - start
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return {"wall_s": wall, "robot_steps_per_s": n * steps / wall, "peak_rss_mb": rss_mb}
 
@@ -80,6 +86,7 @@ def main() -> None:
                     capture_output=True,
                     text=True,
                     check=True,
+                    env=ENV,
                 )
                 runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
             best = statistics.median(r["robot_steps_per_s"] for r in runs)

@@ -33,9 +33,10 @@ impl Vec2 {
         self.x * o.y - self.y * o.x
     }
 
-    /// Length.
+    /// Length, √(x² + y²) (not `hypot`: its overflow care costs several times more, and no
+    /// length here comes near 1e154 m).
     pub fn norm(self) -> f64 {
-        self.x.hypot(self.y)
+        self.dot(self).sqrt()
     }
 
     /// This vector scaled to length 1 (itself when it is zero).

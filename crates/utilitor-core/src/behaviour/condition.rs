@@ -308,6 +308,19 @@ impl Expr {
         }
     }
 
+    /// Marks every name the expression reads in `used`.
+    pub fn mark(&self, used: &mut [bool]) {
+        match self {
+            Expr::Num(_) => {}
+            Expr::Var(i) => used[*i] = true,
+            Expr::Neg(e) | Expr::Not(e) => e.mark(used),
+            Expr::And(a, b) | Expr::Or(a, b) | Expr::Compare(_, a, b) => {
+                a.mark(used);
+                b.mark(used);
+            }
+        }
+    }
+
     /// Whether the condition holds.
     pub fn holds(&self, values: &[f64]) -> bool {
         self.eval(values) != 0.0

@@ -67,6 +67,9 @@ pub struct Controller {
     pub names: Vec<String>,
     /// How many leading names are built in (filled by the caller).
     pub builtins: usize,
+    /// Per name, whether anything reads it (a pattern, a condition, a defined stimulus, a drive's
+    /// reset); an external stimulus may read anything, so then all are.
+    pub used: Vec<bool>,
     /// The drives (their levels follow the built-ins in the table).
     pub drives: Vec<(DriveSpec, Option<Expr>)>,
     /// Drive levels.

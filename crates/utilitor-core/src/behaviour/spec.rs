@@ -418,10 +418,45 @@ pub fn compile(
         max_voltage: robot.driver.max_voltage,
         integral: (0.0, 0.0),
     };
+    let mut used = vec![false; n.names.len()];
+    let external = defined.iter().any(|c| matches!(c, Combine::External))
+        || compiled.iter().any(|p| matches!(p.kind, PatternKind::External));
+    if external {
+        used.iter_mut().for_each(|u| *u = true);
+    }
+    for p in &compiled {
+        if let PatternKind::Curves(_, s) = &p.kind {
+            used[*s] = true;
+        }
+    }
+    for (pre, post) in &packets {
+        pre.mark(&mut used);
+        post.mark(&mut used);
+    }
+    for (_, trigger, _) in &scripts {
+        if let Some(t) = trigger {
+            t.mark(&mut used);
+        }
+    }
+    for (_, reset) in &drives {
+        if let Some(r) = reset {
+            r.mark(&mut used);
+        }
+    }
+    // A defined stimulus that is used needs its inputs: walk back through the definitions.
+    let first_defined = builtin_count + spec.drives.len();
+    for k in (0..defined.len()).rev() {
+        if used[first_defined + k] {
+            for i in defined[k].inputs() {
+                used[i] = true;
+            }
+        }
+    }
     Ok(Controller {
         levels: spec.drives.iter().map(DriveSpec::start).collect(),
         names: n.names,
         builtins: builtin_count,
+        used,
         drives,
         defined,
         patterns: compiled,

@@ -79,6 +79,16 @@ pub enum Combine {
 }
 
 impl Combine {
+    /// The stimuli it reads.
+    pub fn inputs(&self) -> Vec<usize> {
+        match self {
+            Combine::Min(ix) | Combine::Max(ix) | Combine::Mean(ix) => ix.clone(),
+            Combine::Balance(l, r) => l.iter().chain(r).copied().collect(),
+            Combine::Difference(a, b) => vec![*a, *b],
+            Combine::External => vec![],
+        }
+    }
+
     /// The value from the table `v`.
     pub fn eval(&self, v: &[f64]) -> f64 {
         let mean = |ix: &[usize]| ix.iter().map(|&i| v[i]).sum::<f64>() / ix.len().max(1) as f64;

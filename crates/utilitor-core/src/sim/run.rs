@@ -401,6 +401,9 @@ impl Engine {
             let (cd, cb) = nearest_bearing(b, a.state.phi, charger);
             let mut robot_near: Option<(f64, f64)> = None;
             for (slot, builtin) in setup.builtins.iter().enumerate() {
+                if !record && !a.controller.used[slot] {
+                    continue; // nothing reads it and no timeline shows it
+                }
                 a.values[slot] = match builtin {
                     Builtin::Sonar(s, lo, hi) => match a.sensors.readings[*s] {
                         Reading::Range(r) => r.clamp(*lo, *hi),

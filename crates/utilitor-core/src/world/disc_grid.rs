@@ -145,7 +145,8 @@ impl DiscGrid {
             (i0..=i1).any(|i| {
                 self.cell_items(i, j).iter().any(|&k| {
                     let (c, r) = self.discs[k as usize];
-                    k as usize != skip && (c - p).norm() < r + radius
+                    let d = c - p;
+                    k as usize != skip && d.dot(d) < (r + radius) * (r + radius)
                 })
             })
         })

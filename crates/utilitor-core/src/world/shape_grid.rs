@@ -17,6 +17,8 @@ pub struct ShapeGrid {
     ny: usize,
     /// Shape indices per cell, row-major.
     cells: Vec<Vec<u32>>,
+    /// Each shape's bounding box, for a cheap first test.
+    bounds: Vec<(Vec2, Vec2)>,
 }
 
 impl ShapeGrid {
@@ -55,6 +57,7 @@ impl ShapeGrid {
             }
         }
         ShapeGrid {
+            bounds: shapes.iter().map(Shape::bounds).collect(),
             shapes,
             origin: lo,
             cell,
@@ -99,9 +102,12 @@ impl ShapeGrid {
         let (j0, j1) = (clamp(c.y - r, self.ny), clamp(c.y + r, self.ny));
         (j0..=j1).all(|j| {
             (i0..=i1).all(|i| {
-                self.cells[j * self.nx + i]
-                    .iter()
-                    .all(|&k| self.shapes[k as usize].distance(p) > radius)
+                self.cells[j * self.nx + i].iter().all(|&k| {
+                    let (lo, hi) = self.bounds[k as usize];
+                    let outside =
+                        p.x + radius < lo.x || p.x - radius > hi.x || p.y + radius < lo.y || p.y - radius > hi.y;
+                    outside || self.shapes[k as usize].distance(p) > radius
+                })
             })
         })
     }
