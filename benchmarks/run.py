@@ -35,11 +35,37 @@ SIMULATORS = {
     "utilitor-bsa": "utilitor: the rule as BSA patterns, RK4 voltage model at dt = T/2, 8 one-ray sonars",
     "utilitor-full": "utilitor: IVWAN-like, RK4 voltage model at dt = 1 ms, 8 sonars of 5-ray 15° cones",
     "numpy": "NumPy + SciPy k-d tree, unicycle kinematics, 8 one-ray sensors (the write-it-yourself baseline)",
+    "enki": "Enki (Debian libenki-dev) through its C++ API: 8 IR sensors of 3 rays over ±15°, its own physics",
 }
+
+
+def enki_binary() -> Path:
+    """Compiles the Enki harness once (into benchmarks/results/.build, not committed)."""
+    build = HERE / "results" / ".build"
+    build.mkdir(parents=True, exist_ok=True)
+    exe = build / "enki_harness"
+    src = HERE / "enki_harness.cpp"
+    if not exe.exists() or exe.stat().st_mtime < src.stat().st_mtime:
+        subprocess.run(["g++", "-O2", "-std=c++17", str(src), "-lenki", "-o", str(exe)], check=True)
+    return exe
 
 
 def measure(sim: str, n: int, steps: int) -> dict:
     """One measurement in this process: seconds of the stepping loop only."""
+    if sim == "enki":
+        import numpy_baseline as nb
+        from workload import obstacles
+
+        circles, boxes = obstacles()
+        pos, yaw, _, _ = nb.setup(n)
+        lines = [f"circle {x} {y} {r}" for x, y, r in circles] + [f"box {x} {y} {a}" for x, y, a in boxes]
+        lines += [f"robot {p[0]} {p[1]} {a}" for p, a in zip(pos, yaw, strict=True)]
+        out = subprocess.run(
+            [str(enki_binary()), str(steps)], input="\n".join(lines), capture_output=True, text=True, check=True
+        )
+        wall = json.loads(out.stdout)["wall_s"]
+        rss_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+        return {"wall_s": wall, "robot_steps_per_s": n * steps / wall, "peak_rss_mb": rss_mb}
     if sim == "numpy":
         import numpy_baseline as nb
 
