@@ -29,13 +29,14 @@ sys.path.insert(0, str(HERE))
 
 # OpenBLAS's idle threads spin and take cores from the simulators on a 2-core machine; no
 # simulator here does BLAS work, so every measurement runs with one OpenBLAS thread.
-ENV = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+ENV = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
 
 SIMULATORS = {
     "utilitor-bsa": "utilitor: the rule as BSA patterns, RK4 voltage model at dt = T/2, 8 one-ray sonars",
     "utilitor-full": "utilitor: IVWAN-like, RK4 voltage model at dt = 1 ms, 8 sonars of 5-ray 15° cones",
     "numpy": "NumPy + SciPy k-d tree, unicycle kinematics, 8 one-ray sensors (the write-it-yourself baseline)",
     "enki": "Enki (Debian libenki-dev) through its C++ API: 8 IR sensors of 3 rays over ±15°, its own physics",
+    "irsim": "IR-SIM (ir-sim on PyPI), headless, a 2D LiDAR of 9 beams every 45°; at most 20 000 robot-steps a run",
 }
 
 
@@ -65,6 +66,13 @@ def measure(sim: str, n: int, steps: int) -> dict:
         )
         wall = json.loads(out.stdout)["wall_s"]
         rss_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+        return {"wall_s": wall, "robot_steps_per_s": n * steps / wall, "peak_rss_mb": rss_mb}
+    if sim == "irsim":
+        import irsim_harness
+
+        steps = max(2, min(steps, 20_000 // n))  # IR-SIM steps ~1000 robots/s: keep a run under a minute
+        wall = irsim_harness.measure(n, steps)
+        rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         return {"wall_s": wall, "robot_steps_per_s": n * steps / wall, "peak_rss_mb": rss_mb}
     if sim == "numpy":
         import numpy_baseline as nb
