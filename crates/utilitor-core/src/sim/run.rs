@@ -138,6 +138,17 @@ struct Agent {
     external: Option<Voltages>,
 }
 
+/// `r` with the final pose and battery of a robot in `state` run by `controller`.
+fn closed(state: &State, controller: &Controller, mut r: RobotRecord) -> RobotRecord {
+    r.final_pose = Pose::new(state.x, state.y, state.phi);
+    r.battery_final = controller
+        .drives
+        .iter()
+        .position(|(d, _)| d.kind == crate::behaviour::drive::DriveKind::Battery)
+        .map(|k| controller.levels[k]);
+    r
+}
+
 fn nearest_bearing(from: Vec2, yaw: f64, to: Option<Vec2>) -> (f64, f64) {
     to.map_or((f64::INFINITY, 0.0), |p| ((p - from).norm(), bearing(from, yaw, p)))
 }
@@ -614,17 +625,7 @@ impl Engine {
         let robots = self
             .agents
             .iter()
-            .map(|a| {
-                let mut r = a.record.clone();
-                r.final_pose = Pose::new(a.state.x, a.state.y, a.state.phi);
-                r.battery_final = a
-                    .controller
-                    .drives
-                    .iter()
-                    .position(|(d, _)| d.kind == crate::behaviour::drive::DriveKind::Battery)
-                    .map(|k| a.controller.levels[k]);
-                r
-            })
+            .map(|a| closed(&a.state, &a.controller, a.record.clone()))
             .collect();
         Record {
             robots,
@@ -640,17 +641,7 @@ impl Engine {
         let robots = self
             .agents
             .into_iter()
-            .map(|a| {
-                let mut r = a.record;
-                r.final_pose = Pose::new(a.state.x, a.state.y, a.state.phi);
-                r.battery_final = a
-                    .controller
-                    .drives
-                    .iter()
-                    .position(|(d, _)| d.kind == crate::behaviour::drive::DriveKind::Battery)
-                    .map(|k| a.controller.levels[k]);
-                r
-            })
+            .map(|a| closed(&a.state, &a.controller, a.record))
             .collect();
         Record {
             robots,
