@@ -113,6 +113,8 @@ def main() -> None:
     rows = []
     for n in ns:
         for sim in SIMULATORS:
+            if n > 1000 and not sim.startswith("utilitor"):
+                continue  # the peers' arenas are the fixed 20 × 20 m (and Enki's, IR-SIM's cost grows as N²)
             runs = []
             for _ in range(repeats):
                 out = subprocess.run(
@@ -159,6 +161,13 @@ def main() -> None:
         "steps": steps,
     }
     stem = f"{meta['date']}-{meta['host']}"
+    # A run of some N adds to (or replaces) the rows of earlier runs of the day on this host.
+    earlier = HERE / "results" / f"{stem}.json"
+    if earlier.exists():
+        previous = json.loads(earlier.read_text())
+        fresh = {(r["simulator"], r["n"]) for r in rows}
+        rows = [r for r in previous["rows"] if (r["simulator"], r["n"]) not in fresh] + rows
+        meta["command"] = "; ".join(dict.fromkeys([previous["meta"]["command"], meta["command"]]))
     (HERE / "results" / f"{stem}.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2) + "\n")
     write_table(meta, rows, stem)
     plot(rows, HERE / "results" / f"{stem}.png")

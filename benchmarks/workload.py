@@ -16,6 +16,12 @@ RANGE = 3.0  # sensor range, m
 PERIOD = 0.05  # control period, s
 
 
+def half_side(n: int) -> float:
+    """The arena's half side for N robots: 10 m up to N = 1000, then growing as √N so the
+    density stays that of N = 1000 (10 000 bodies of radius 0.2 m cover three times 20 × 20 m)."""
+    return ARENA * max(1.0, (n / 1000) ** 0.5)
+
+
 def obstacles(seed: int = 7) -> tuple[list[tuple[float, float, float]], list[tuple[float, float, float]]]:
     """25 circles (x, y, r = 0.3) and 25 boxes (x, y, yaw) of side 0.6 m, from a fixed seed."""
     rng = np.random.default_rng(seed)
@@ -34,8 +40,13 @@ def obstacles(seed: int = 7) -> tuple[list[tuple[float, float, float]], list[tup
 
 
 def scenario_yaml(n: int, cone: bool, dt: float) -> str:
-    """The workload as a utilitor scenario: the rule written as BSA patterns."""
+    """The workload as a utilitor scenario: the rule written as BSA patterns. Beyond N = 1000 the
+    arena and the obstacles' positions scale by ``half_side(n)/ARENA``."""
+    k = half_side(n) / ARENA
     circles, boxes = obstacles()
+    circles = [(x * k, y * k, r) for x, y, r in circles]
+    boxes = [(x * k, y * k, a) for x, y, a in boxes]
+    arena = half_side(n)
     rays = "rays: 5, field_of_view: 0.2618" if cone else "rays: 1, field_of_view: 0.01"
     sensors = f"{{name: r, type: sonar_array, array: ring-8, {rays}, min_range: 0.01, max_range: 3.0}}"
     c = ", ".join(f"{{center: [{x:.4f}, {y:.4f}], radius: {r}}}" for x, y, r in circles)
@@ -43,7 +54,7 @@ def scenario_yaml(n: int, cone: bool, dt: float) -> str:
     return f"""\
 scenario: {{name: bench, duration: 50.0, seed: 1, control_period: {PERIOD}, dt: {dt}}}
 world:
-  bounds: [-{ARENA}, -{ARENA}, {ARENA}, {ARENA}]
+  bounds: [-{arena}, -{arena}, {arena}, {arena}]
   circles: [{c}]
   boxes: [{b}]
 robots:
