@@ -211,7 +211,7 @@ impl Engine {
                     ),
                 });
             }
-            let c = setup.controller.clone();
+            let c = Controller::clone(&setup.controller);
             let mut columns: Vec<String> = RobotRecord::FIXED.iter().map(|s| s.to_string()).collect();
             columns.extend(c.names.iter().cloned());
             for p in &c.patterns {

@@ -188,8 +188,9 @@ pub struct RobotSetup {
     pub goals: Vec<Vec2>,
     /// A goal is reached within this distance of B, m.
     pub goal_tolerance: f64,
-    /// The behaviour.
-    pub controller: Controller,
+    /// The behaviour, compiled: one template shared by every copy of the robot (`count`,
+    /// `--robots`); each robot of a run steps its own clone.
+    pub controller: std::sync::Arc<Controller>,
     /// The built-in stimuli, in table order.
     pub builtins: Vec<Builtin>,
 }
@@ -319,7 +320,7 @@ impl Scenario {
                 area: entry.area,
                 goals: entry.goals.iter().map(|g| Vec2::new(g[0], g[1])).collect(),
                 goal_tolerance: entry.goal_tolerance,
-                controller,
+                controller: std::sync::Arc::new(controller),
                 builtins: layout.into_iter().map(|(_, b)| b).collect(),
                 robot,
             };
