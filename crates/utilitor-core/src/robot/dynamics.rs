@@ -36,12 +36,13 @@ impl State {
         [self.x, self.y, self.phi, self.u, self.omega]
     }
 
-    /// The first variable that is not finite, by name.
-    pub fn first_non_finite(&self) -> Option<&'static str> {
-        self.to_array()
+    /// The first variable that is not finite: its name and its value.
+    pub fn first_non_finite(&self) -> Option<(&'static str, f64)> {
+        let values = self.to_array();
+        values
             .iter()
             .position(|v| !v.is_finite())
-            .map(|i| Self::NAMES[i])
+            .map(|i| (Self::NAMES[i], values[i]))
     }
 }
 

@@ -7,6 +7,7 @@ use super::dynamics_identified::IdentifiedDynamics;
 use super::dynamics_voltage::VoltageDynamics;
 use super::motor::Motor;
 use super::spec::{ModelKey, RobotSpec};
+use crate::math::Vec2;
 use crate::sensing::Sensors;
 
 /// A differential-drive robot ready to simulate.
@@ -87,6 +88,12 @@ impl Robot {
         }
     }
 
+    /// The axle centre B = G − b·(cos φ, sin φ) in state `s`, m.
+    pub fn axle_center(&self, s: &State) -> Vec2 {
+        let b = self.spec.com_offset;
+        Vec2::new(s.x - b * s.phi.cos(), s.y - b * s.phi.sin())
+    }
+
     /// Wheel angular speeds ω_r,l = (u ± d·ω/2)/r, rad/s.
     pub fn wheel_speeds(&self, s: &State) -> (f64, f64) {
         let (r, d) = (self.spec.wheel_radius, self.spec.wheel_separation);
@@ -97,12 +104,12 @@ impl Robot {
     pub fn sample(&self, s: &State, e: Voltages) -> Sample {
         let (wr, wl) = self.wheel_speeds(s);
         let (ir, il) = (self.motor.current(e.right, wr), self.motor.current(e.left, wl));
-        let b = self.spec.com_offset;
+        let axle = self.axle_center(s);
         Sample {
             omega_wheels: (wr, wl),
             currents: (ir, il),
             power: (e.right * ir, e.left * il),
-            axle_center: (s.x - b * s.phi.cos(), s.y - b * s.phi.sin()),
+            axle_center: (axle.x, axle.y),
         }
     }
 

@@ -14,12 +14,6 @@ use crate::world::{Bodies, World};
 /// so a robot pressing on a wall is one collision, not one per step.
 pub const RELEASE: f64 = 0.01;
 
-/// The axle centre B of a robot in state `s`.
-pub fn axle_center(robot: &Robot, s: &State) -> Vec2 {
-    let b = robot.spec.com_offset;
-    Vec2::new(s.x - b * s.phi.cos(), s.y - b * s.phi.sin())
-}
-
 /// Whether a disc of `radius` at `p` touches the world at `t` or another robot.
 pub fn touches(world: &World, t: f64, bodies: Bodies<'_>, p: Vec2, radius: f64) -> bool {
     !world.is_free(p, radius, t) || bodies.is_some_and(|(g, me)| g.touches(p, radius, me))
@@ -35,7 +29,7 @@ pub fn resolve(
     after: State,
 ) -> (State, bool) {
     let radius = robot.spec.body_radius;
-    let (b0, b1) = (axle_center(robot, before), axle_center(robot, &after));
+    let (b0, b1) = (robot.axle_center(before), robot.axle_center(&after));
     let n = ((b1 - b0).norm() / (0.25 * radius)).ceil().max(1.0) as usize;
     let at = |s: f64| b0 + (b1 - b0) * s;
     let Some(k) = (1..=n).find(|&k| touches(world, t, bodies, at(k as f64 / n as f64), radius)) else {

@@ -1,6 +1,6 @@
 //! Open-loop driving: a robot under a voltage schedule, the run behind `utilitor drive`.
 
-use super::collision::{axle_center, resolve, touches, RELEASE};
+use super::collision::{resolve, touches, RELEASE};
 use super::error::RunError;
 use super::timing::Timing;
 use super::trajectory::Trajectory;
@@ -57,7 +57,7 @@ pub fn drive(
     };
     let radius = robot.spec.body_radius;
     if let Some(world) = setting.world {
-        let b = axle_center(robot, &state);
+        let b = robot.axle_center(&state);
         if touches(world, 0.0, None, b, radius) {
             return Err(RunError::BadSetting {
                 name: "pose",
@@ -91,12 +91,11 @@ pub fn drive(
                         run.collisions.push(now);
                     }
                     contact = blocked
-                        || (contact && touches(world, now, None, axle_center(robot, &next_state), radius + RELEASE));
+                        || (contact && touches(world, now, None, robot.axle_center(&next_state), radius + RELEASE));
                     next_state
                 }
             };
-            if let Some(variable) = state.first_non_finite() {
-                let value = state.to_array()[State::NAMES.iter().position(|v| *v == variable).unwrap_or(0)];
+            if let Some((variable, value)) = state.first_non_finite() {
                 return Err(RunError::NonFinite {
                     robot: robot.spec.name.clone(),
                     variable,

@@ -7,7 +7,7 @@
 
 use rayon::prelude::*;
 
-use super::collision::{axle_center, resolve, touches, RELEASE};
+use super::collision::{resolve, touches, RELEASE};
 use super::error::RunError;
 use super::scenario::Scenario;
 use crate::behaviour::script::Change;
@@ -201,7 +201,7 @@ impl Engine {
                 u: 0.0,
                 omega: 0.0,
             };
-            let b = axle_center(&setup.robot, &state);
+            let b = setup.robot.axle_center(&state);
             if touches(world, 0.0, None, b, setup.robot.spec.body_radius) {
                 return Err(RunError::BadSetting {
                     name: "pose",
@@ -263,10 +263,10 @@ impl Engine {
                 .robots
                 .iter()
                 .zip(&agents)
-                .map(|(s, a)| (axle_center(&s.robot, &a.state), s.robot.spec.body_radius)),
+                .map(|(s, a)| (s.robot.axle_center(&a.state), s.robot.spec.body_radius)),
         );
         for (i, setup) in scenario.robots.iter().enumerate() {
-            let b = axle_center(&setup.robot, &agents[i].state);
+            let b = setup.robot.axle_center(&agents[i].state);
             if grid.touches(b, setup.robot.spec.body_radius, i) {
                 return Err(RunError::BadSetting {
                     name: "pose",
@@ -374,7 +374,7 @@ impl Engine {
                 .robots
                 .iter()
                 .zip(&self.agents)
-                .map(|(s, a)| (axle_center(&s.robot, &a.state), s.robot.spec.body_radius)),
+                .map(|(s, a)| (s.robot.axle_center(&a.state), s.robot.spec.body_radius)),
         );
         let grid = &self.grid;
         // Sense and decide, in parallel, from one snapshot.
@@ -540,7 +540,7 @@ impl Engine {
             let span = next - t;
             let reach = (speed_bound.max(a.state.u.abs() * 1.5) + world.max_moving_speed()) * span + 0.01;
             let radius = robot.spec.body_radius;
-            let clear = !a.contact && !touches(world, t, bodies, axle_center(robot, &a.state), radius + 2.0 * reach);
+            let clear = !a.contact && !touches(world, t, bodies, robot.axle_center(&a.state), radius + 2.0 * reach);
             for j in 1..=n {
                 let now = t + j as f64 * h;
                 let before = a.state;
@@ -550,8 +550,7 @@ impl Engine {
                 } else {
                     resolve(robot, world, now, bodies, &before, moved)
                 };
-                if let Some(variable) = after.first_non_finite() {
-                    let value = after.to_array()[State::NAMES.iter().position(|v| *v == variable).unwrap_or(0)];
+                if let Some((variable, value)) = after.first_non_finite() {
                     a.error = Some(RunError::NonFinite {
                         robot: setup.name.clone(),
                         variable,
@@ -577,13 +576,13 @@ impl Engine {
                             world,
                             now,
                             bodies,
-                            axle_center(robot, &after),
+                            robot.axle_center(&after),
                             robot.spec.body_radius + RELEASE,
                         ));
                 a.state = after;
             }
             a.record.energy += energy;
-            let b = axle_center(robot, &a.state);
+            let b = robot.axle_center(&a.state);
             let on = world.chargers.iter().position(|c| (b - c.centre).norm() <= c.radius);
             match (a.charging, on) {
                 (None, Some(c)) => a.record.events.push(Event {
