@@ -1,4 +1,5 @@
-"""The documentation is executed: docstring examples, and the README's commands are CI's."""
+"""The documentation is executed: docstring examples, the Python examples of the README and docs/,
+and the README's test command is CI's."""
 
 from __future__ import annotations
 
@@ -30,9 +31,14 @@ def test_readme_starts_with_the_two_commands_and_ci_runs_the_test_one():
     assert tests in (REPO / ".ci" / "run").read_text()
 
 
-def test_readme_python_examples_run(tmp_path, monkeypatch):
+DOCUMENTS = ["README.md", *sorted(str(p.relative_to(REPO)) for p in (REPO / "docs").glob("*.md"))]
+
+
+@pytest.mark.parametrize("document", DOCUMENTS)
+def test_python_examples_of_the_docs_run(document, tmp_path, monkeypatch):
+    """Every ```python block runs, in a fresh folder that sees the repository's examples/ (a
+    ```py block is a sketch, not run)."""
+    (tmp_path / "examples").symlink_to(REPO / "examples")
     monkeypatch.chdir(tmp_path)
-    blocks = re.findall(r"^```python\n(.+?)\n```", (REPO / "README.md").read_text(), flags=re.M | re.S)
-    assert blocks
-    for code in blocks:
-        exec(compile(code, "README.md", "exec"), {})
+    for code in re.findall(r"^```python\n(.+?)\n```", (REPO / document).read_text(), flags=re.M | re.S):
+        exec(compile(code, document, "exec"), {})

@@ -52,7 +52,7 @@ def test_run_robots_from_the_command_line(cli, tmp_path):
     s = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert len(s["robots"]) == 12 and not (tmp_path / "o" / "timeline.csv").exists()
     perf = s["performance"]
-    assert set(perf) == {"robot_steps_per_s", "wall_s", "threads", "steps", "robots"}
+    assert set(perf) == {"robot_steps_per_s", "step_s", "wall_s", "threads", "steps", "robots"}
     assert perf["robots"] == 12 and perf["steps"] == 41 and perf["threads"] == 2
     assert "robot-steps/s" in r.out
 

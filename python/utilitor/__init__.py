@@ -15,6 +15,7 @@ from utilitor import errors
 from utilitor._core import __version__, synthesize
 from utilitor.drive import CSV_COLUMNS, DEMO_DURATION, Trajectory, demo_schedule, drive
 from utilitor.errors import LoadError, MissingFileError, RunError, UtilitorError
+from utilitor.recording import Chunk, RunFolder
 from utilitor.robot import Preset, Robot, presets
 from utilitor.run import Run, Scenario, run, scenario_text, scenarios
 from utilitor.simulation import Simulation
@@ -23,12 +24,14 @@ from utilitor.world import World
 __all__ = [
     "CSV_COLUMNS",
     "DEMO_DURATION",
+    "Chunk",
     "LoadError",
     "MissingFileError",
     "Preset",
     "Robot",
     "Run",
     "RunError",
+    "RunFolder",
     "Scenario",
     "Simulation",
     "Trajectory",

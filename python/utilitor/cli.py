@@ -50,6 +50,8 @@ def _robot(args: argparse.Namespace) -> Robot | None:
 
 
 PICTURE_FORMATS = (".png", ".svg", ".pdf")
+#: Rows per robot the pictures of a run are drawn from, at most (every k-th instant beyond).
+PICTURE_ROWS = 5000
 
 
 def _cmd_view_world(args: argparse.Namespace) -> int:
@@ -129,6 +131,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from utilitor.run import Scenario, run
 
     scenario = Scenario.load(args.scenario)
+    out = Path(args.out)
+    recording = args.record != "none"
     result = run(
         scenario,
         seed=args.seed,
@@ -136,14 +140,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         threads=args.threads,
         robots=args.robots,
-        record=args.record != "none",
+        record=recording,
+        out=out,
+        formats=(args.record,) if recording else (),
+        keep=PICTURE_ROWS,
     )
-    out = Path(args.out)
+    written = [out / "summary.json", out / "world.json"]
+    if recording:
+        written.append(out / ("timeline.csv" if args.record == "csv" else "run.mcap"))
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        written = [result.write_summary(out / "summary.json")]
-        if args.record == "csv":
-            written.append(result.write_timeline(out / "timeline.csv"))
+        if recording:
             written.append(plot.run_path(result, out / "path.png"))
             # Per-robot pictures for the first few robots: a swarm's are alike, and there would be thousands.
             for i, r in enumerate(result.robots[:4]):

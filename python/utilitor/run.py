@@ -1,19 +1,20 @@
 """Scenario runs: `Scenario`, `run()` and what a run leaves behind (`Run`, `RobotRun`).
 
-A run writes, when given an output folder: ``summary.json`` (scenario, seed, duration, and per
-robot its distance, collisions, final pose, final battery, goals reached and events),
-``timeline.csv`` (one row per control period and robot: pose, speeds, voltages, currents, every
-stimulus, every pattern's response and utility, each degree of freedom's resultant, the script
-and the packet), and pictures (see :mod:`utilitor.plot`).
+A run steps a :class:`utilitor.Simulation` a few hundred control periods at a time and hands
+the rows of each span to its recorders as it goes (:mod:`utilitor.recording`). Given an output
+folder it writes the run folder of docs/run-folder.md: ``summary.json``, ``world.json``,
+``timeline.csv`` (one row per control instant and robot: pose, speeds, voltages, currents, sonar
+readings, every stimulus, every pattern's response and utility, each degree of freedom's
+resultant, the script and the packet) and, asked for, ``run.mcap``.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,8 @@ from typing import Any
 import numpy as np
 
 from utilitor import _core
+from utilitor.errors import UtilitorError
+from utilitor.recording import Chunk, Keep, Recorder, RunFolder, RunInfo, TimelineCsv
 from utilitor.world import World
 
 
@@ -98,12 +101,11 @@ class RobotRun:
 
     def script_at(self, k: int) -> str:
         """The running script at row ``k``."""
-        return self.scripts[int(self.columns["script"][k])]
+        return str(self.columns["script"][k])
 
     def packet_at(self, k: int) -> str:
         """The active packet at row ``k`` ('' when none)."""
-        p = int(self.columns["packet"][k])
-        return self.packets[p] if p >= 0 else ""
+        return str(self.columns["packet"][k])
 
     def summary(self) -> dict[str, Any]:
         """The robot's part of ``summary.json``."""
@@ -122,66 +124,57 @@ class RobotRun:
 class Run:
     """A finished run of a :class:`Scenario`."""
 
-    def __init__(self, scenario: Scenario, robots: list[RobotRun], steps: int, seed: int, duration: float):
+    def __init__(
+        self, scenario: Scenario, info: RunInfo, robots: list[RobotRun], steps: int, seed: int, duration: float
+    ) -> None:
         self.scenario = scenario
+        self.info = info
         self.robots = robots
         self.steps = steps
         self.seed = seed
         self.duration = duration
-        #: Speed of the run: robot_steps_per_s, wall_s, threads, steps, robots.
+        #: Speed of the run: robot_steps_per_s (of the stepping), step_s, wall_s (with recording),
+        #: threads, steps, robots.
         self.performance: dict[str, Any] = {}
 
     def summary(self) -> dict[str, Any]:
-        """What ``summary.json`` holds."""
+        """What ``summary.json`` holds (docs/run-folder.md)."""
         return {
-            "scenario": self.scenario.meta["name"],
-            "seed": self.seed,
+            **{k: v for k, v in self.info.summary.items() if k != "robots"},
+            "steps": self.steps,
             "duration": self.duration,
-            "robots": [r.summary() for r in self.robots],
             "performance": self.performance,
+            "robots": [
+                {**r.summary(), **static} for r, static in zip(self.robots, self.info.summary["robots"], strict=True)
+            ],
         }
 
     def write_summary(self, path: str | os.PathLike[str]) -> Path:
         """Writes ``summary.json``."""
-        path = Path(path)
-        path.write_text(json.dumps(self.summary(), indent=2, allow_nan=False, default=_no_inf) + "\n")
-        return path
+        return _write_json(path, self.summary())
 
     def write_timeline(self, path: str | os.PathLike[str]) -> Path:
-        """Writes ``timeline.csv``: a ``robot`` column, then each robot's columns (the union, in
-        first-seen order; empty where a robot lacks one), ``script`` and ``packet`` by name."""
-        header: list[str] = ["robot"]
-        for r in self.robots:
-            header += [c for c in r.order if c not in header]
-        path = Path(path)
-        with path.open("w", newline="") as f:
-            f.write(",".join(header) + "\n")
-            for r in self.robots:
-                cols = {c: r.columns[c].tolist() for c in r.order}
-                n = len(r.columns["t"])
-                for k in range(n):
-                    cells = []
-                    for c in header:
-                        if c == "robot":
-                            cells.append(r.name)
-                        elif c == "script":
-                            cells.append(r.script_at(k))
-                        elif c == "packet":
-                            cells.append(r.packet_at(k))
-                        elif c in cols:
-                            cells.append(_fmt(cols[c][k]))
-                        else:
-                            cells.append("")
-                    f.write(",".join(cells) + "\n")
-        return path
+        """Writes ``timeline.csv`` from the rows kept in memory."""
+        csv = TimelineCsv(path)
+        csv.open(self.info)
+        csv.write(Chunk({r.name: r.columns for r in self.robots}))
+        csv.close(self.summary())
+        return csv.path
+
+    def save(self, folder: str | os.PathLike[str]) -> RunFolder:
+        """Writes the run folder (summary.json, world.json, timeline.csv) from memory."""
+        folder = Path(folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        _write_json(folder / "world.json", self.info.world)
+        self.write_timeline(folder / "timeline.csv")
+        self.write_summary(folder / "summary.json")
+        return RunFolder(folder)
 
 
-def _fmt(v: float) -> str:
-    if math.isnan(v):
-        return ""
-    if math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    return repr(v)
+def _write_json(path: str | os.PathLike[str], value: Any) -> Path:
+    path = Path(path)
+    path.write_text(json.dumps(value, indent=2, allow_nan=False, default=_no_inf) + "\n")
+    return path
 
 
 def _no_inf(o: Any) -> Any:
@@ -215,6 +208,12 @@ def _progress_bar(label: str, enabled: bool):
     return plain
 
 
+#: Rows of all robots handed to the recorders at a time, at most (a chunk's memory).
+CHUNK_ROWS = 100_000
+#: Control periods per chunk, at most.
+CHUNK_STEPS = 500
+
+
 def run(
     scenario: Scenario | str | os.PathLike[str],
     seed: int | None = None,
@@ -225,6 +224,9 @@ def run(
     threads: int | None = None,
     robots: int | None = None,
     record: bool = True,
+    out: str | os.PathLike[str] | None = None,
+    formats: Sequence[str] = ("csv",),
+    keep: int | None = None,
 ) -> Run:
     """Runs a scenario (a :class:`Scenario`, a file, or a built-in's name).
 
@@ -232,31 +234,91 @@ def run(
     patterns, by name: each is called with a dict of every stimulus so far (plus ``robot`` and
     ``t``) and returns a number (a stimulus) or ``(response, utility)`` (a pattern).
 
+    ``record`` keeps each robot's timeline in the returned :class:`Run` (at most about ``keep``
+    rows per robot, every k-th instant, when ``keep`` is given). With ``out``, the run folder is
+    written as the run goes: summary.json and world.json, and per ``formats`` timeline.csv
+    (``"csv"``) and run.mcap (``"mcap"``).
+
     >>> import utilitor
     >>> r = utilitor.run("errand", duration=2.0)
     >>> r.robots[0].events[0][1]
     'script_pushed'
     """
-    sc = scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
-    if robots is not None:
-        sc = Scenario(sc._core.with_copies(int(robots)), sc.source)
-    callback = _progress_bar(f"run {sc.meta['name']}", progress)
-    start = time.perf_counter()
-    out, steps, used_seed, used_duration = _core.run(
-        sc._core, duration, seed, stimuli, patterns, callback, threads, record
+    from utilitor.simulation import Simulation
+
+    sim = Simulation.from_scenario(
+        scenario,
+        seed=seed,
+        duration=duration,
+        threads=threads,
+        robots=robots,
+        record=record or (out is not None and bool(formats)),
+        stimuli=stimuli,
+        patterns=patterns,
     )
-    wall = time.perf_counter() - start
-    result = Run(sc, [RobotRun(**_robot(r)) for r in out], steps, used_seed, used_duration)
-    n = len(result.robots)
+    info = sim.info()
+    n = len(info.robots)
+    steps = sim.steps
+    recorders: list[Recorder] = []
+    if out is not None:
+        folder = Path(out)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            _write_json(folder / "world.json", info.world)
+        except OSError as e:
+            raise _unwritable(folder, e) from None
+        recorders += [_recorder(folder, f) for f in formats]
+    kept = Keep(steps, keep) if record else None
+    if kept is not None:
+        recorders.append(kept)
+    for r in recorders:
+        r.open(info)
+    bar = _progress_bar(f"run {sim.scenario.meta['name']}", progress)
+    per_chunk = max(1, min(CHUNK_STEPS, CHUNK_ROWS // max(n, 1)))
+    start = time.perf_counter()
+    stepping = 0.0
+    while not sim.done:
+        t0 = time.perf_counter()
+        sim.step(per_chunk)
+        stepping += time.perf_counter() - t0
+        if recorders:
+            chunk = sim.drain()
+            for r in recorders:
+                r.write(chunk)
+        if bar is not None:
+            bar(sim.fraction)
+    result = sim.run()
+    if kept is not None:
+        for r in result.robots:
+            r.columns = kept.columns(r.name, r.order)
     result.performance = {
-        "robot_steps_per_s": n * steps / wall if wall > 0 else None,
-        "wall_s": wall,
-        "threads": threads or os.cpu_count(),
-        "steps": steps,
+        "robot_steps_per_s": n * result.steps / stepping if stepping > 0 else None,
+        "step_s": stepping,
+        "wall_s": time.perf_counter() - start,
+        "threads": sim.threads,
+        "steps": result.steps,
         "robots": n,
     }
+    summary = result.summary()
+    for r in recorders:
+        r.close(summary)
+    if out is not None:
+        try:
+            result.write_summary(Path(out) / "summary.json")
+        except OSError as e:
+            raise _unwritable(Path(out), e) from None
     return result
 
 
-def _robot(r: dict[str, Any]) -> dict[str, Any]:
-    return {k: (dict(v) if k == "columns" else v) for k, v in r.items()}
+def _recorder(folder: Path, fmt: str) -> Recorder:
+    if fmt == "csv":
+        return TimelineCsv(folder / "timeline.csv")
+    if fmt == "mcap":
+        from utilitor.mcap_log import McapRecorder
+
+        return McapRecorder(folder / "run.mcap")
+    raise UtilitorError(f"error: record format '{fmt}': expected csv or mcap")
+
+
+def _unwritable(folder: Path, e: OSError) -> UtilitorError:
+    return UtilitorError(f"error: {folder}: cannot write the results: {e.strerror or e}")

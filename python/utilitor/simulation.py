@@ -18,7 +18,11 @@ from typing import Any
 import numpy as np
 
 from utilitor import _core
-from utilitor.run import RobotRun, Run, Scenario, _robot
+from utilitor.recording import Chunk, RunInfo, chunk_from_core, named, world_record
+from utilitor.run import RobotRun, Run, Scenario
+
+#: Samples of each moving obstacle's track in world.json, at most.
+TRACK_SAMPLES = 2000
 
 
 class Simulation:
@@ -33,6 +37,7 @@ class Simulation:
     def __init__(self, core: _core.Simulation, scenario: Scenario) -> None:
         self._core = core
         self.scenario = scenario
+        self._info: RunInfo | None = None
 
     @classmethod
     def from_scenario(
@@ -43,9 +48,15 @@ class Simulation:
         threads: int | None = None,
         robots: int | None = None,
         record: bool = False,
+        stimuli: dict[str, Any] | None = None,
+        patterns: dict[str, Any] | None = None,
     ) -> Simulation:
         """A simulation of a scenario file, a built-in's name, a :class:`Scenario`, or a dict
-        with the keys of a scenario file (relative paths then start at the current folder)."""
+        with the keys of a scenario file (relative paths then start at the current folder).
+
+        ``record`` keeps every robot's rows until :meth:`drain`; ``stimuli`` and ``patterns``
+        are the Python callables of the scenario's external stimuli and patterns (see
+        :func:`utilitor.run`)."""
         if isinstance(scenario, dict):
             sc = Scenario(_core.Scenario.from_text("<dict>", json.dumps(scenario), os.getcwd()), "<dict>")
         elif isinstance(scenario, Scenario):
@@ -54,7 +65,7 @@ class Simulation:
             sc = Scenario.load(scenario)
         if robots is not None:
             sc = Scenario(sc._core.with_copies(int(robots)), sc.source)
-        return cls(_core.Simulation(sc._core, seed, duration, threads, record), sc)
+        return cls(_core.Simulation(sc._core, seed, duration, threads, record, stimuli, patterns), sc)
 
     def step(self, n: int = 1) -> int:
         """Runs ``n`` control periods (fewer at the end); returns how many ran."""
@@ -69,6 +80,16 @@ class Simulation:
     def done(self) -> bool:
         """Whether the run's duration is reached."""
         return self._core.done
+
+    @property
+    def steps(self) -> int:
+        """Control instants of the whole run."""
+        return self._core.steps
+
+    @property
+    def fraction(self) -> float:
+        """How far along the run is, in [0, 1]."""
+        return self._core.fraction
 
     @property
     def threads(self) -> int:
@@ -87,15 +108,59 @@ class Simulation:
         """(N, S): each robot's latest sonar readings, m (inf: no echo; NaN pads shorter rows)."""
         return self._core.readings()
 
-    def set_voltages(self, volts: Any) -> None:
-        """Commands every robot's motors from now on: (N, 2) of (e_right, e_left), V."""
-        self._core.set_voltages(np.ascontiguousarray(volts, dtype=np.float64).reshape(-1, 2))
+    def set_voltages(self, volts: Any, robot: int | None = None) -> None:
+        """Commands every robot's motors from now on: (N, 2) of (e_right, e_left), V; or, with
+        ``robot``, that robot's alone: (e_right, e_left). Taking the motors over is a
+        ``manual_control`` event."""
+        self._core.set_voltages(np.ascontiguousarray(volts, dtype=np.float64).reshape(-1, 2), robot)
 
-    def release(self) -> None:
-        """Hands the motors back to the behaviours."""
-        self._core.release()
+    def release(self, robot: int | None = None) -> None:
+        """Hands the motors back to the behaviours (of ``robot`` alone, when given): an
+        ``autonomous_control`` event."""
+        self._core.release(robot)
+
+    def info(self) -> RunInfo:
+        """What a recorder is told before the first chunk (docs/run-folder.md)."""
+        if self._info is None:
+            meta = self.scenario.meta
+            robots, _, seed, duration = self._core.record()
+            statics = []
+            for i, r in enumerate(robots):
+                spec = self.scenario._core.robot_spec(i)
+                statics.append(
+                    {
+                        "name": r["name"],
+                        "scripts": r["scripts"],
+                        "packets": r["packets"],
+                        "patterns": [{"name": p, "dof": d} for p, d in self.scenario._core.pattern_dofs(i)],
+                        "stimuli": r["stimuli"],
+                        "sonars": [s["name"] for s in spec["sensors"] if s["type"] == "sonar"],
+                        "columns": r["order"],
+                        "spec": spec,
+                    }
+                )
+            world = self.scenario.world
+            stride = max(1, -(-self.steps // TRACK_SAMPLES))
+            times = [k * meta["control_period"] for k in range(0, self.steps, stride)]
+            summary = {
+                "scenario": meta["name"],
+                "seed": seed,
+                "duration": duration,
+                "control_period": meta["control_period"],
+                "steps": self.steps,
+                "robots": statics,
+            }
+            self._info = RunInfo(summary, world_record(world.drawing(0.0), world._core.moving_track(times), times))
+        return self._info
+
+    def drain(self) -> Chunk:
+        """Every robot's rows and events since the previous call (``record=True``)."""
+        return chunk_from_core(self.info(), self._core.drain())
 
     def run(self) -> Run:
-        """What was recorded so far (``record=True``), as :func:`utilitor.run` returns it."""
+        """The run so far, as :func:`utilitor.run` returns it: totals, events, and the rows kept
+        (``record=True``) and not yet drained."""
         robots, steps, seed, duration = self._core.record()
-        return Run(self.scenario, [RobotRun(**_robot(r)) for r in robots], steps, seed, duration)
+        info = self.info()
+        kept = [RobotRun(**{**r, "columns": named(dict(r["columns"]), r["scripts"], r["packets"])}) for r in robots]
+        return Run(self.scenario, info, kept, steps, seed, duration)

@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 mod drive;
 mod errors;
 mod robot;
-mod run;
+mod scenario;
 mod simulation;
 mod world;
 
@@ -14,11 +14,10 @@ mod world;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<world::PyWorld>()?;
-    m.add_class::<run::PyScenario>()?;
+    m.add_class::<scenario::PyScenario>()?;
     m.add_class::<simulation::PySimulation>()?;
-    m.add_function(wrap_pyfunction!(run::run, m)?)?;
-    m.add_function(wrap_pyfunction!(run::scenarios, m)?)?;
-    m.add_function(wrap_pyfunction!(run::synthesize, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario::synthesize, m)?)?;
     m.add_function(wrap_pyfunction!(robot::presets, m)?)?;
     m.add_function(wrap_pyfunction!(drive::drive, m)?)?;
     m.add_function(wrap_pyfunction!(drive::read_schedule, m)?)?;

@@ -166,7 +166,7 @@ impl PyRobot {
     }
 
     /// Every parameter of the robot file, defaults filled in, as nested dicts.
-    fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    pub fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.0.spec;
         let motor = PyDict::new(py);
         let m = &s.motor;

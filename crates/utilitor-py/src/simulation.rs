@@ -1,19 +1,80 @@
-//! `Simulation`: a scenario stepped from Python, the GIL released while it steps; poses,
-//! velocities and readings come out as numpy arrays of shape (N, …), voltages go in.
+//! `Simulation`: a scenario stepped from Python, the GIL released while it steps (Python
+//! callbacks take it back); poses, velocities, readings and the recorded rows come out as numpy
+//! arrays, voltages go in. `utilitor.run` is built on it.
 
-use numpy::{PyArray2, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use pyo3::types::{PyDict, PyList};
+use utilitor_core::behaviour::Callbacks;
+use utilitor_core::robot::Voltages;
 use utilitor_core::sim::{Engine, Threads};
 
 use crate::errors::run_error;
-use crate::run::{record_to_py, PyScenario};
+use crate::scenario::{record_to_py, PyScenario};
 
 /// A running scenario (see `utilitor.Simulation`).
 #[pyclass(name = "Simulation", module = "utilitor._core")]
 pub struct PySimulation {
     engine: Engine,
     threads: Threads,
+    callbacks: Option<PyCallbacks>,
+}
+
+/// Python callables for external stimuli and patterns.
+struct PyCallbacks {
+    stimuli: Py<PyDict>,
+    patterns: Py<PyDict>,
+}
+
+impl PyCallbacks {
+    fn call(
+        &self,
+        table: &Py<PyDict>,
+        robot: usize,
+        name: &str,
+        t: f64,
+        names: &[String],
+        values: &[f64],
+    ) -> PyResult<Py<PyAny>> {
+        Python::attach(|py| {
+            let f = table.bind(py).get_item(name)?.ok_or_else(|| {
+                pyo3::exceptions::PyKeyError::new_err(format!(
+                    "error: the scenario declares external '{name}' but no Python callable was given for it"
+                ))
+            })?;
+            let obs = PyDict::new(py);
+            for (n, v) in names.iter().zip(values) {
+                obs.set_item(n, *v)?;
+            }
+            obs.set_item("robot", robot)?;
+            obs.set_item("t", t)?;
+            Ok(f.call1((obs,))?.unbind())
+        })
+    }
+}
+
+impl Callbacks for PyCallbacks {
+    fn stimulus(&self, robot: usize, name: &str, t: f64, names: &[String], values: &[f64]) -> f64 {
+        self.call(&self.stimuli, robot, name, t, names, values)
+            .and_then(|v| Python::attach(|py| v.bind(py).extract::<f64>()))
+            .unwrap_or_else(|e| {
+                Python::attach(|py| {
+                    e.restore(py);
+                    f64::NAN
+                })
+            })
+    }
+
+    fn pattern(&self, robot: usize, name: &str, t: f64, names: &[String], values: &[f64]) -> (f64, f64) {
+        self.call(&self.patterns, robot, name, t, names, values)
+            .and_then(|v| Python::attach(|py| v.bind(py).extract::<(f64, f64)>()))
+            .unwrap_or_else(|e| {
+                Python::attach(|py| {
+                    e.restore(py);
+                    (0.0, 0.0)
+                })
+            })
+    }
 }
 
 fn rows<'py>(py: Python<'py>, rows: Vec<Vec<f64>>) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -33,20 +94,30 @@ fn rows<'py>(py: Python<'py>, rows: Vec<Vec<f64>>) -> PyResult<Bound<'py, PyArra
 
 #[pymethods]
 impl PySimulation {
-    /// Sets `scenario` up; `record` keeps every robot's timeline.
+    /// Sets `scenario` up; `record` keeps every robot's rows (until `drain`); `stimuli` and
+    /// `patterns` are the Python callables of its external stimuli and patterns, by name.
     #[new]
-    #[pyo3(signature = (scenario, seed = None, duration = None, threads = None, record = false))]
+    #[pyo3(signature = (scenario, seed = None, duration = None, threads = None, record = false, stimuli = None, patterns = None))]
+    #[allow(clippy::too_many_arguments, reason = "mirrors the keywords of utilitor.Simulation")]
     fn new(
+        py: Python<'_>,
         scenario: &PyScenario,
         seed: Option<u64>,
         duration: Option<f64>,
         threads: Option<usize>,
         record: bool,
+        stimuli: Option<Bound<'_, PyDict>>,
+        patterns: Option<Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let engine = Engine::new(std::sync::Arc::new(scenario.0.clone()), duration, seed, record).map_err(run_error)?;
+        let callbacks = (stimuli.is_some() || patterns.is_some()).then(|| PyCallbacks {
+            stimuli: stimuli.unwrap_or_else(|| PyDict::new(py)).unbind(),
+            patterns: patterns.unwrap_or_else(|| PyDict::new(py)).unbind(),
+        });
         Ok(PySimulation {
             engine,
             threads: Threads::new(threads).map_err(run_error)?,
+            callbacks,
         })
     }
 
@@ -54,15 +125,34 @@ impl PySimulation {
     #[pyo3(signature = (n = 1))]
     fn step(&mut self, py: Python<'_>, n: usize) -> PyResult<usize> {
         let (engine, threads) = (&mut self.engine, &self.threads);
-        py.detach(|| {
+        let callbacks = self.callbacks.as_ref().map(|c| c as &dyn Callbacks);
+        let done = py.detach(|| {
             let mut done = 0;
             while done < n && !engine.done() {
-                threads.run(|| engine.step(None))?;
+                threads.run(|| engine.step(callbacks))?;
                 done += 1;
+                if callbacks.is_some() && Python::attach(PyErr::occurred) {
+                    break;
+                }
             }
             Ok(done)
-        })
-        .map_err(run_error)
+        });
+        if let Some(err) = PyErr::take(py) {
+            return Err(err);
+        }
+        done.map_err(run_error)
+    }
+
+    /// Control instants of the whole run.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.engine.steps()
+    }
+
+    /// Fraction of the run done, in [0, 1].
+    #[getter]
+    fn fraction(&self) -> f64 {
+        self.engine.fraction()
     }
 
     /// Simulated time of the current state, s.
@@ -98,22 +188,57 @@ impl PySimulation {
         rows(py, self.engine.sonar_readings().map(Iterator::collect).collect())
     }
 
-    /// Commands the motors from now on: shape (N, 2), e_right and e_left in volts.
-    fn set_voltages(&mut self, volts: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+    /// Commands the motors from now on: shape (N, 2), e_right and e_left in volts; with
+    /// `robot`, shape (1, 2) for that robot alone.
+    #[pyo3(signature = (volts, robot = None))]
+    fn set_voltages(&mut self, volts: PyReadonlyArray2<'_, f64>, robot: Option<usize>) -> PyResult<()> {
         let a = volts.as_array();
-        if a.ncols() != 2 {
+        if a.ncols() != 2 || (robot.is_some() && a.nrows() != 1) {
             return Err(pyo3::exceptions::PyValueError::new_err(format!(
-                "error: set_voltages: expected shape (N, 2) of (e_right, e_left), got {:?}",
+                "error: set_voltages: expected shape ({}, 2) of (e_right, e_left), got {:?}",
+                if robot.is_some() { "1" } else { "N" },
                 a.shape()
             )));
         }
-        let pairs: Vec<(f64, f64)> = a.rows().into_iter().map(|r| (r[0], r[1])).collect();
-        self.engine.set_voltages(&pairs).map_err(run_error)
+        match robot {
+            Some(i) => self.engine.command(
+                i,
+                Some(Voltages {
+                    right: a[[0, 0]],
+                    left: a[[0, 1]],
+                }),
+            ),
+            None => {
+                let pairs: Vec<(f64, f64)> = a.rows().into_iter().map(|r| (r[0], r[1])).collect();
+                self.engine.set_voltages(&pairs)
+            }
+        }
+        .map_err(run_error)
     }
 
-    /// Hands the motors back to the behaviours.
-    fn release(&mut self) {
-        self.engine.release();
+    /// Hands the motors back to the behaviours (of `robot` alone, when given).
+    #[pyo3(signature = (robot = None))]
+    fn release(&mut self, robot: Option<usize>) -> PyResult<()> {
+        match robot {
+            Some(i) => self.engine.command(i, None).map_err(run_error),
+            None => {
+                self.engine.release();
+                Ok(())
+            }
+        }
+    }
+
+    /// Each robot's rows and events since the previous call: `[(columns, events)]` in robot
+    /// order, `columns` one numpy array per column of the record, events `(t, type, name)`.
+    fn drain<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for chunk in self.engine.drain() {
+            let columns: Vec<Bound<'py, PyArray1<f64>>> = chunk.data.into_iter().map(|c| c.into_pyarray(py)).collect();
+            let events: Vec<(f64, &'static str, String)> =
+                chunk.events.into_iter().map(|e| (e.t, e.kind.key(), e.name)).collect();
+            out.append((columns, events))?;
+        }
+        Ok(out)
     }
 
     /// The record so far, as `utilitor.run` returns it.

@@ -93,6 +93,16 @@ impl PyWorld {
         self.0.is_free(Vec2::new(x, y), radius, t)
     }
 
+    /// Where each moving obstacle is at each time of `ts`: one list of `(x, y)` per obstacle,
+    /// the offset of its shape from the shape as written in the world file.
+    fn moving_track(&self, ts: Vec<f64>) -> Vec<Vec<(f64, f64)>> {
+        self.0
+            .moving
+            .iter()
+            .map(|m| ts.iter().map(|&t| xy(m.position(t))).collect())
+            .collect()
+    }
+
     /// Everything to draw, with moving obstacles where they are at time `t`.
     #[pyo3(signature = (t = 0.0))]
     fn drawing<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {

@@ -18,7 +18,7 @@ pub mod trajectory;
 
 pub use drive::{drive, Setting};
 pub use error::RunError;
-pub use run::{run, Engine, Event, EventKind, Record, RobotRecord, Threads};
+pub use run::{Chunk, Engine, Event, EventKind, Record, RobotRecord, Threads};
 pub use scenario::{RobotSetup, Scenario};
 pub use timing::Timing;
 pub use trajectory::{Trajectory, COLUMNS, CSV_COLUMNS};

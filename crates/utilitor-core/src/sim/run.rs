@@ -16,7 +16,7 @@ use crate::behaviour::{Callbacks, Controller, Dof};
 use crate::math::{Pose, Vec2};
 use crate::robot::{Integrator, State, Voltages};
 use crate::sensing::rng::Stream;
-use crate::sensing::{Body, Reading, Scene, SensorState};
+use crate::sensing::{Body, Reading, Scene, Sensor, SensorState};
 use crate::world::DiscGrid;
 
 /// What happened, for `summary.json` and the pictures.
@@ -38,6 +38,10 @@ pub enum EventKind {
     ChargingStarted,
     /// The robot left a charger.
     ChargingFinished,
+    /// Its motors were taken over from outside (tele-operation, an external controller).
+    ManualControl,
+    /// Its motors were handed back to its behaviour.
+    AutonomousControl,
 }
 
 impl EventKind {
@@ -52,6 +56,8 @@ impl EventKind {
             EventKind::Collision => "collision",
             EventKind::ChargingStarted => "charging_started",
             EventKind::ChargingFinished => "charging_finished",
+            EventKind::ManualControl => "manual_control",
+            EventKind::AutonomousControl => "autonomous_control",
         }
     }
 }
@@ -72,11 +78,11 @@ pub struct Event {
 pub struct RobotRecord {
     /// The robot's name.
     pub name: String,
-    /// Column names: see [`RobotRecord::FIXED`], then every stimulus, then `PATTERN.response` and
+    /// Column names: see [`RobotRecord::FIXED`], then `sonar.NAME` per sonar (REP 117), then every stimulus, then `PATTERN.response` and
     /// `PATTERN.utility` per pattern (NaN while inactive), then `translate.*`, `rotate.*`, then
     /// `script` and `packet` (indices into `scripts` and `packets`; −1: none).
     pub columns: Vec<String>,
-    /// One vector per column, one value per control instant.
+    /// One vector per column, one value per control instant (since the last [`Engine::drain`]).
     pub data: Vec<Vec<f64>>,
     /// Events in time order.
     pub events: Vec<Event>,
@@ -109,6 +115,15 @@ impl RobotRecord {
     ];
 }
 
+/// One robot's rows and events since the previous [`Engine::drain`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Chunk {
+    /// One vector per column of [`RobotRecord::columns`].
+    pub data: Vec<Vec<f64>>,
+    /// The events.
+    pub events: Vec<Event>,
+}
+
 /// A finished run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Record {
@@ -136,6 +151,10 @@ struct Agent {
     error: Option<RunError>,
     /// Voltages commanded from outside (an external controller), instead of the behaviour's.
     external: Option<Voltages>,
+    /// Index in `sensors.readings` of each sonar, in the order of the `sonar.*` columns.
+    sonars: Vec<usize>,
+    /// Events already handed out by [`Engine::drain`].
+    drained_events: usize,
 }
 
 /// `r` with the final pose and battery of a robot in `state` run by `controller`.
@@ -213,6 +232,13 @@ impl Engine {
             }
             let c = Controller::clone(&setup.controller);
             let mut columns: Vec<String> = RobotRecord::FIXED.iter().map(|s| s.to_string()).collect();
+            let mut sonars = Vec::new();
+            for (k, sensor) in setup.robot.sensors.list.iter().enumerate() {
+                if let Sensor::Sonar(sonar) = sensor {
+                    sonars.push(k);
+                    columns.push(format!("sonar.{}", sonar.spec.name));
+                }
+            }
             columns.extend(c.names.iter().cloned());
             for p in &c.patterns {
                 columns.push(format!("{}.response", p.name));
@@ -255,6 +281,8 @@ impl Engine {
                 controller: c,
                 error: None,
                 external: None,
+                sonars,
+                drained_events: 0,
             });
         }
         let mut grid = DiscGrid::default();
@@ -307,6 +335,11 @@ impl Engine {
         self.instants.get(self.k).copied().unwrap_or(self.duration)
     }
 
+    /// Control instants of the whole run.
+    pub fn steps(&self) -> usize {
+        self.instants.len()
+    }
+
     /// How far along the run is, in [0, 1].
     pub fn fraction(&self) -> f64 {
         self.k as f64 / self.instants.len() as f64
@@ -330,17 +363,74 @@ impl Engine {
                 ),
             });
         }
-        for (a, &(right, left)) in self.agents.iter_mut().zip(volts) {
-            a.external = Some(Voltages { right, left });
+        for (i, &(right, left)) in volts.iter().enumerate() {
+            self.command(i, Some(Voltages { right, left }))?;
         }
         Ok(())
     }
 
-    /// Hands the motors back to the behaviours.
+    /// Hands every robot's motors back to its behaviour.
     pub fn release(&mut self) {
-        for a in &mut self.agents {
-            a.external = None;
+        for i in 0..self.agents.len() {
+            // Every index is in range.
+            let _ = self.command(i, None);
         }
+    }
+
+    /// Commands robot `robot`'s motors from outside (`Some`), or hands them back to its
+    /// behaviour (`None`); a change of hands is a `manual_control` or `autonomous_control` event.
+    pub fn command(&mut self, robot: usize, volts: Option<Voltages>) -> Result<(), RunError> {
+        let t = self.time();
+        let n = self.agents.len();
+        let a = self.agents.get_mut(robot).ok_or_else(|| RunError::BadSetting {
+            name: "robot",
+            message: format!("no robot {robot}: the run has {n} robots (0…{})", n.saturating_sub(1)),
+        })?;
+        if let Some(v) = volts {
+            if !(v.right.is_finite() && v.left.is_finite()) {
+                return Err(RunError::BadSetting {
+                    name: "voltages",
+                    message: format!("must be finite volts, got ({}, {})", v.right, v.left),
+                });
+            }
+        }
+        let kind = match (a.external.is_some(), volts.is_some()) {
+            (false, true) => Some(EventKind::ManualControl),
+            (true, false) => Some(EventKind::AutonomousControl),
+            _ => None,
+        };
+        if let Some(kind) = kind {
+            a.record.events.push(Event {
+                t,
+                kind,
+                name: "external".into(),
+            });
+        }
+        a.external = volts;
+        Ok(())
+    }
+
+    /// Each robot's rows and events since the previous call, in robot order; the record keeps
+    /// its totals and events, and the columns' memory for the next rows.
+    pub fn drain(&mut self) -> Vec<Chunk> {
+        self.agents
+            .iter_mut()
+            .map(|a| {
+                let data = a
+                    .record
+                    .data
+                    .iter_mut()
+                    .map(|column| {
+                        let rows = column.clone();
+                        column.clear();
+                        rows
+                    })
+                    .collect();
+                let events = a.record.events[a.drained_events..].to_vec();
+                a.drained_events = a.record.events.len();
+                Chunk { data, events }
+            })
+            .collect()
     }
 
     /// Each robot's latest sonar readings (REP 117), in sensor order.
@@ -504,6 +594,12 @@ impl Engine {
                     put(v);
                 }
                 put(f64::from(u8::from(a.contact)));
+                for &k in &a.sonars {
+                    put(match a.sensors.readings[k] {
+                        Reading::Range(r) => r,
+                        _ => f64::NAN,
+                    });
+                }
                 for v in &a.values {
                     put(*v);
                 }
@@ -649,30 +745,6 @@ impl Engine {
             duration: self.duration,
         }
     }
-}
-
-/// Runs `scenario` for `duration` (default: the scenario's) with `seed` (default: the
-/// scenario's) on `threads` threads (default: all cores), keeping each robot's timeline when
-/// `record`. `progress(fraction)` is called now and then.
-pub fn run(
-    scenario: &Scenario,
-    duration: Option<f64>,
-    seed: Option<u64>,
-    threads: Option<usize>,
-    record: bool,
-    callbacks: Option<&dyn Callbacks>,
-    progress: &mut dyn FnMut(f64),
-) -> Result<Record, RunError> {
-    let mut engine = Engine::new(std::sync::Arc::new(scenario.clone()), duration, seed, record)?;
-    let pool = Threads::new(threads)?;
-    while !engine.done() {
-        if engine.k % 200 == 0 {
-            progress(engine.fraction());
-        }
-        pool.run(|| engine.step(callbacks))?;
-    }
-    progress(1.0);
-    Ok(engine.finish())
 }
 
 /// The threads a run steps its robots on.

@@ -1,12 +1,11 @@
-//! `Scenario` and `run`: scenario files in, each robot's timeline out as numpy columns.
+//! `Scenario`: scenario files in; each robot's record out as numpy columns.
 
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use utilitor_core::behaviour::Callbacks;
 use utilitor_core::sim::{self, Scenario};
 
-use crate::errors::{load_error, run_error};
+use crate::errors::load_error;
 
 /// A loaded scenario (see `utilitor.Scenario`).
 #[pyclass(name = "Scenario", module = "utilitor._core", frozen)]
@@ -68,6 +67,16 @@ impl PyScenario {
             .collect()
     }
 
+    /// Every parameter of robot `robot`'s robot file (see `Robot.spec`).
+    fn robot_spec<'py>(&self, py: Python<'py>, robot: usize) -> PyResult<Bound<'py, PyDict>> {
+        let setup = self
+            .0
+            .robots
+            .get(robot)
+            .ok_or_else(|| pyo3::exceptions::PyIndexError::new_err(format!("no robot {robot} in the scenario")))?;
+        crate::robot::PyRobot(setup.robot.clone()).spec(py)
+    }
+
     /// Each pattern of robot `robot` as `(name, dof)`.
     fn pattern_dofs(&self, robot: usize) -> Vec<(String, &'static str)> {
         self.0.robots.get(robot).map_or(vec![], |r| {
@@ -115,104 +124,6 @@ impl PyScenario {
         }
         Ok(out)
     }
-}
-
-/// Python callables for external stimuli and patterns.
-struct PyCallbacks {
-    stimuli: Py<PyDict>,
-    patterns: Py<PyDict>,
-}
-
-impl PyCallbacks {
-    fn call(
-        &self,
-        table: &Py<PyDict>,
-        robot: usize,
-        name: &str,
-        t: f64,
-        names: &[String],
-        values: &[f64],
-    ) -> PyResult<Py<PyAny>> {
-        Python::attach(|py| {
-            let f = table.bind(py).get_item(name)?.ok_or_else(|| {
-                pyo3::exceptions::PyKeyError::new_err(format!(
-                    "error: the scenario declares external '{name}' but no Python callable was given for it"
-                ))
-            })?;
-            let obs = PyDict::new(py);
-            for (n, v) in names.iter().zip(values) {
-                obs.set_item(n, *v)?;
-            }
-            obs.set_item("robot", robot)?;
-            obs.set_item("t", t)?;
-            Ok(f.call1((obs,))?.unbind())
-        })
-    }
-}
-
-impl Callbacks for PyCallbacks {
-    fn stimulus(&self, robot: usize, name: &str, t: f64, names: &[String], values: &[f64]) -> f64 {
-        self.call(&self.stimuli, robot, name, t, names, values)
-            .and_then(|v| Python::attach(|py| v.bind(py).extract::<f64>()))
-            .unwrap_or_else(|e| {
-                Python::attach(|py| {
-                    e.restore(py);
-                    f64::NAN
-                })
-            })
-    }
-
-    fn pattern(&self, robot: usize, name: &str, t: f64, names: &[String], values: &[f64]) -> (f64, f64) {
-        self.call(&self.patterns, robot, name, t, names, values)
-            .and_then(|v| Python::attach(|py| v.bind(py).extract::<(f64, f64)>()))
-            .unwrap_or_else(|e| {
-                Python::attach(|py| {
-                    e.restore(py);
-                    (0.0, 0.0)
-                })
-            })
-    }
-}
-
-/// Runs a scenario; returns `(robots, steps, seed, duration)` where each robot is a dict of its
-/// columns (numpy arrays), events and names.
-#[pyfunction]
-#[allow(clippy::too_many_arguments, reason = "mirrors the keywords of utilitor.run")]
-#[pyo3(signature = (scenario, duration = None, seed = None, stimuli = None, patterns = None, progress = None, threads = None, record = true))]
-pub fn run<'py>(
-    py: Python<'py>,
-    scenario: &PyScenario,
-    duration: Option<f64>,
-    seed: Option<u64>,
-    stimuli: Option<Bound<'py, PyDict>>,
-    patterns: Option<Bound<'py, PyDict>>,
-    progress: Option<Bound<'py, PyAny>>,
-    threads: Option<usize>,
-    record: bool,
-) -> PyResult<(Bound<'py, PyList>, usize, u64, f64)> {
-    let external = stimuli.is_some() || patterns.is_some();
-    let callbacks = PyCallbacks {
-        stimuli: stimuli.unwrap_or_else(|| PyDict::new(py)).unbind(),
-        patterns: patterns.unwrap_or_else(|| PyDict::new(py)).unbind(),
-    };
-    let progress = progress.map(Bound::unbind);
-    let record = py.detach(|| {
-        let mut report = |f: f64| {
-            if let Some(p) = &progress {
-                Python::attach(|py| {
-                    let _ = p.bind(py).call1((f,));
-                });
-            }
-        };
-        let cb: Option<&dyn Callbacks> = if external { Some(&callbacks) } else { None };
-        sim::run(&scenario.0, duration, seed, threads, record, cb, &mut report)
-    });
-    if let Some(err) = PyErr::take(py) {
-        return Err(err);
-    }
-    let record = record.map_err(run_error)?;
-    let robots = record_to_py(py, &record)?;
-    Ok((robots, record.steps, record.seed, record.duration))
 }
 
 /// The built-in scenarios as `(name, summary, text)`.

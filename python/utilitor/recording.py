@@ -1,0 +1,301 @@
+"""The run folder (docs/run-folder.md): what a run records, as it goes, and how it is read back.
+
+A run hands its rows to *recorders* a :class:`Chunk` at a time — a span of control instants,
+every robot's rows of it and the events of it — so nothing that grows with the run is held in
+memory. :class:`TimelineCsv` writes ``timeline.csv``; :class:`Keep` keeps the rows (or every
+k-th) for the pictures and the Python API; the MCAP recorder writes ``run.mcap``.
+:class:`RunFolder` reads a folder back as the same chunks, for exporters and viewers.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from utilitor.errors import UtilitorError
+
+#: Columns that hold names, not numbers.
+NAME_COLUMNS = ("script", "packet")
+
+
+@dataclass
+class Chunk:
+    """A span of control instants: per robot name, its rows as NumPy columns (``script`` and
+    ``packet`` as arrays of names, '' for none), and the events of the span as
+    ``(robot, t, type, name)``."""
+
+    robots: dict[str, dict[str, np.ndarray]]
+    events: list[tuple[str, float, str, str]] = field(default_factory=list)
+
+
+@dataclass
+class RunInfo:
+    """What is known when a run starts: ``summary`` holds scenario, seed, duration,
+    control_period and, per robot, name, spec, scripts, packets, patterns, stimuli, sonars and
+    columns (summary.json without the totals); ``world`` is world.json."""
+
+    summary: dict[str, Any]
+    world: dict[str, Any]
+
+    @property
+    def robots(self) -> list[str]:
+        """The robots' names, in order."""
+        return [r["name"] for r in self.summary["robots"]]
+
+    def columns(self, robot: str) -> list[str]:
+        """The timeline columns of ``robot``, in order."""
+        return next(r["columns"] for r in self.summary["robots"] if r["name"] == robot)
+
+    def header(self) -> list[str]:
+        """timeline.csv's header: ``robot``, then the union of the robots' columns, first seen first."""
+        header = ["robot"]
+        seen = set(header)
+        for r in self.summary["robots"]:
+            for c in r["columns"]:
+                if c not in seen:
+                    seen.add(c)
+                    header.append(c)
+        return header
+
+
+class Recorder(Protocol):
+    """Something a run feeds as it goes."""
+
+    def open(self, info: RunInfo) -> None:
+        """Called once, before the first chunk."""
+
+    def write(self, chunk: Chunk) -> None:
+        """Called with each chunk, in time order."""
+
+    def close(self, summary: dict[str, Any]) -> None:
+        """Called once at the end with summary.json's content."""
+
+
+def _fmt(v: float) -> str:
+    if math.isnan(v):
+        return ""
+    if math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return repr(v)
+
+
+class TimelineCsv:
+    """Writes ``timeline.csv``: one row per control instant and robot, in time order, robots in
+    order at each instant; empty cells where a robot lacks a column or a value is NaN."""
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        self.path = Path(path)
+        self._file: Any = None
+        self._header: list[str] = []
+
+    def open(self, info: RunInfo) -> None:
+        self._header = info.header()
+        self._file = self.path.open("w", newline="")
+        self._file.write(",".join(self._header) + "\n")
+
+    def write(self, chunk: Chunk) -> None:
+        cells: list[list[str]] = []
+        for name, cols in chunk.robots.items():
+            n = len(cols["t"])
+            per_column = []
+            for c in self._header:
+                if c == "robot":
+                    per_column.append([name] * n)
+                elif c not in cols:
+                    per_column.append([""] * n)
+                elif c in NAME_COLUMNS:
+                    per_column.append(cols[c].tolist())
+                else:
+                    per_column.append([_fmt(v) for v in cols[c].tolist()])
+            cells.append([",".join(row) for row in zip(*per_column, strict=True)])
+        # Time-major: instant k of every robot, then instant k + 1.
+        self._file.writelines(line + "\n" for rows in zip(*cells, strict=True) for line in rows)
+
+    def close(self, summary: dict[str, Any]) -> None:
+        self._file.close()
+
+
+class Keep:
+    """Keeps the rows in memory: all of them, or at most about ``max_rows`` per robot (every
+    k-th instant, k fixed from ``steps`` up front, the last instant always kept)."""
+
+    def __init__(self, steps: int, max_rows: int | None = None) -> None:
+        self.stride = 1 if max_rows is None else max(1, math.ceil(steps / max_rows))
+        self.steps = steps
+        self._parts: dict[str, list[dict[str, np.ndarray]]] = {}
+        self._seen = 0
+
+    def open(self, info: RunInfo) -> None:
+        self._parts = {name: [] for name in info.robots}
+
+    def write(self, chunk: Chunk) -> None:
+        n = len(next(iter(chunk.robots.values()))["t"]) if chunk.robots else 0
+        k = np.arange(self._seen, self._seen + n)
+        pick = np.flatnonzero((k % self.stride == 0) | (k == self.steps - 1))
+        self._seen += n
+        for name, cols in chunk.robots.items():
+            self._parts[name].append({c: v[pick] for c, v in cols.items()})
+
+    def close(self, summary: dict[str, Any]) -> None:
+        pass
+
+    def columns(self, robot: str, order: list[str]) -> dict[str, np.ndarray]:
+        """``robot``'s kept rows, one array per column of ``order``."""
+        parts = self._parts.get(robot, [])
+        return {
+            c: np.concatenate([p[c] for p in parts])
+            if parts
+            else np.array([], dtype=object if c in NAME_COLUMNS else float)
+            for c in order
+        }
+
+
+def named(cols: dict[str, np.ndarray], scripts: list[str], packets: list[str]) -> dict[str, np.ndarray]:
+    """``cols`` with the core's ``script`` and ``packet`` indices (−1: none) as names ('')."""
+    for key, names in (("script", scripts), ("packet", packets)):
+        table = np.array([*names, ""], dtype=object)
+        index = cols[key].astype(np.int64)
+        cols[key] = table[np.where(index >= 0, index, len(names))]
+    return cols
+
+
+def chunk_from_core(info: RunInfo, drained: list[tuple[list[np.ndarray], list[tuple[float, str, str]]]]) -> Chunk:
+    """The chunk of what ``_core.Simulation.drain`` returns."""
+    robots: dict[str, dict[str, np.ndarray]] = {}
+    events: list[tuple[str, float, str, str]] = []
+    for r, (data, evs) in zip(info.summary["robots"], drained, strict=True):
+        robots[r["name"]] = named(dict(zip(r["columns"], data, strict=True)), r["scripts"], r["packets"])
+        events += [(r["name"], t, kind, name) for t, kind, name in evs]
+    events.sort(key=lambda e: e[1])
+    return Chunk(robots, events)
+
+
+def world_record(drawing_at_0: dict[str, Any], tracks: list[list[tuple[float, float]]], times: list[float]) -> dict:
+    """world.json: the drawing at t = 0 as JSON, each moving obstacle with its ``track``."""
+
+    def plain(v: Any) -> Any:
+        if isinstance(v, np.ndarray):
+            return v.tolist()
+        if isinstance(v, dict):
+            return {k: plain(x) for k, x in v.items()}
+        if isinstance(v, list | tuple):
+            return [plain(x) for x in v]
+        return v
+
+    world = plain(drawing_at_0)
+    for m, track in zip(world["moving"], tracks, strict=True):
+        m["track"] = [[t, x, y] for t, (x, y) in zip(times, track, strict=True)]
+    return world
+
+
+class RunFolder:
+    """A run folder read back (docs/run-folder.md).
+
+    >>> import utilitor, tempfile
+    >>> folder = utilitor.run("errand", duration=1.0).save(tempfile.mkdtemp())
+    >>> [len(c.robots["ivwan"]["t"]) for c in folder.chunks(rows=8)]
+    [8, 8, 5]
+    """
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        self.path = Path(path)
+        self.summary = self._json("summary.json")
+        self.world = self._json("world.json")
+        self.info = RunInfo({k: v for k, v in self.summary.items() if k != "performance"}, self.world)
+
+    def _json(self, name: str) -> dict[str, Any]:
+        path = self.path / name
+        if not self.path.is_dir():
+            raise UtilitorError(
+                f"error: {self.path}: no such run folder; make one with `utilitor run SCENARIO --out {self.path}`"
+            )
+        if not path.is_file():
+            raise UtilitorError(
+                f"error: {path}: missing; this is not a complete run folder "
+                f"(rerun `utilitor run SCENARIO --out {self.path}`)"
+            )
+        try:
+            return json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:
+            raise UtilitorError(f"error: {path}: not valid JSON ({e}); rerun `utilitor run` to write it") from None
+
+    @property
+    def robots(self) -> list[str]:
+        """The robots' names, in order."""
+        return self.info.robots
+
+    @property
+    def timeline(self) -> Path:
+        """timeline.csv (an error naming the fix when the run recorded none)."""
+        path = self.path / "timeline.csv"
+        if not path.is_file():
+            raise UtilitorError(
+                f"error: {path}: missing; the run recorded no timeline "
+                "(run it again with `--record csv` or `--record mcap`)"
+            )
+        return path
+
+    def chunks(self, rows: int = 500) -> Iterator[Chunk]:
+        """The timeline, ``rows`` control instants at a time, with the events of each span."""
+        events = sorted(
+            ((r["name"], e["t"], e["type"], e["name"]) for r in self.summary["robots"] for e in r["events"]),
+            key=lambda e: e[1],
+        )
+        with self.timeline.open(newline="") as f:
+            reader = csv.reader(f)
+            header = next(reader, None)
+            if header is None or header[:2] != ["robot", "t"]:
+                raise UtilitorError(f"error: {self.timeline}: line 1: not a utilitor timeline (expected robot,t,…)")
+            position = {c: k for k, c in enumerate(header)}
+            pending: dict[str, list[list[str]]] = {name: [] for name in self.robots}
+            instants = 0
+            last_t: float | None = None
+            done_events = 0
+            for line_no, row in enumerate(reader, start=2):
+                if len(row) != len(header) or row[0] not in pending:
+                    raise UtilitorError(
+                        f"error: {self.timeline}: line {line_no}: expected {len(header)} cells of a known robot; "
+                        "the file is damaged (rerun `utilitor run`)"
+                    )
+                try:
+                    t = float(row[1])
+                except ValueError:
+                    raise UtilitorError(
+                        f"error: {self.timeline}: line {line_no}: t = '{row[1]}' is not a number; "
+                        "the file is damaged (rerun `utilitor run`)"
+                    ) from None
+                if t != last_t:
+                    if instants == rows:
+                        chunk, done_events = self._chunk(pending, position, events, done_events, last_t)
+                        yield chunk
+                        pending = {name: [] for name in self.robots}
+                        instants = 0
+                    instants += 1
+                    last_t = t
+                pending[row[0]].append(row)
+            if instants:
+                yield self._chunk(pending, position, events, done_events, None)[0]
+
+    def _chunk(self, pending, position, events, done_events, last_t) -> tuple[Chunk, int]:
+        robots = {}
+        for name, lines in pending.items():
+            cols = {}
+            for c in self.info.columns(name):
+                k = position[c]
+                if c in NAME_COLUMNS:
+                    cols[c] = np.array([line[k] for line in lines], dtype=object)
+                else:
+                    cols[c] = np.array([float(line[k]) if line[k] else math.nan for line in lines])
+            robots[name] = cols
+        end = len(events)
+        if last_t is not None:
+            end = next((j for j in range(done_events, len(events)) if events[j][1] > last_t), end)
+        return Chunk(robots, events[done_events:end]), end
