@@ -1,6 +1,21 @@
-//! The few geometric types everything else uses: [`Vec2`] and [`Pose`].
+//! The few geometric types everything else uses: [`Vec2`] and [`Pose`]; and grid cell indices
+//! ([`floor`], [`cell`]) without the libm call that `f64::floor` is on baseline x86-64.
 
 use std::ops::{Add, Mul, Neg, Sub};
+
+/// ⌊x⌋ for |x| < 2⁶³ (grid coordinates): the same as `x.floor() as i64`, a cast and a compare.
+#[inline]
+pub fn floor(x: f64) -> i64 {
+    let i = x as i64;
+    i - i64::from((i as f64) > x)
+}
+
+/// The index of the cell holding coordinate `x` (in cells) on an axis of `n` cells, clamped to
+/// 0…n − 1: the same as `x.floor().clamp(0, n − 1)` (the saturating cast sends x < 0 and NaN to 0).
+#[inline]
+pub fn cell(x: f64, n: usize) -> usize {
+    (x as usize).min(n - 1)
+}
 
 /// A point or a vector in the plane, m.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -123,5 +138,40 @@ impl Pose {
             position: self.position + local.position.rotated(self.yaw),
             yaw: self.yaw + local.yaw,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn floor_and_cell_agree_with_the_standard_library() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            1e-300,
+            -1e-300,
+            0.999_999_999_999,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+        ];
+        xs.extend((-400..=400).map(|k| f64::from(k) * 0.0125));
+        for x in xs {
+            assert_eq!(floor(x), x.floor() as i64, "floor({x})");
+            for n in [1, 7, 100] {
+                assert_eq!(
+                    cell(x, n),
+                    x.floor().clamp(0.0, n as f64 - 1.0) as usize,
+                    "cell({x}, {n})"
+                );
+            }
+        }
+        assert_eq!(cell(f64::NAN, 5), 0);
+        assert_eq!(cell(f64::INFINITY, 5), 4);
     }
 }

@@ -1,7 +1,7 @@
 //! Contact between a robot's body and the world: the body is a disc of `body_radius` centred on
 //! the axle centre B, and it **stops** at an obstacle (it does not slide): an integration step
 //! that would bring the disc into contact moves B only as far as the contact (found by
-//! bisection to 10⁻⁶ of the step), keeps the new heading (turning about B does not move the disc)
+//! bisection to 1 µm), keeps the new heading (turning about B does not move the disc)
 //! and sets the forward speed u to 0, so the wheels stall and the motor currents rise toward
 //! E/Ra. The move is checked at points no more than a quarter of the radius apart along the
 //! step, so no wall is tunnelled through whatever the speed and step.
@@ -37,7 +37,8 @@ pub fn resolve(
     };
     // The contact lies between samples k − 1 (free) and k (touching).
     let (mut free, mut hit) = ((k - 1) as f64 / n as f64, k as f64 / n as f64);
-    while hit - free > 1e-6 {
+    let length = (b1 - b0).norm();
+    while (hit - free) * length > 1e-6 {
         let mid = 0.5 * (free + hit);
         if touches(world, t, bodies, at(mid), radius) {
             hit = mid;

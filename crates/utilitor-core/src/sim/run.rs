@@ -155,6 +155,8 @@ struct Agent {
     sonars: Vec<usize>,
     /// Events already handed out by [`Engine::drain`].
     drained_events: usize,
+    /// The states of the steps of a period, before contact checks (kept to reuse its memory).
+    path: Vec<State>,
 }
 
 /// `r` with the final pose and battery of a robot in `state` run by `controller`.
@@ -183,8 +185,6 @@ pub struct Engine {
     seed: u64,
     duration: f64,
     record: bool,
-    /// A bound on any robot's speed, m/s: 1.5 × the fastest top speed.
-    speed_bound: f64,
 }
 
 impl Engine {
@@ -283,6 +283,7 @@ impl Engine {
                 external: None,
                 sonars,
                 drained_events: 0,
+                path: Vec::new(),
             });
         }
         let mut grid = DiscGrid::default();
@@ -305,12 +306,6 @@ impl Engine {
                 });
             }
         }
-        let speed_bound = 1.5
-            * scenario
-                .robots
-                .iter()
-                .map(|r| r.robot.top_speed().abs())
-                .fold(0.0, f64::max);
         Ok(Engine {
             instants: timing.instants(duration),
             scenario,
@@ -321,7 +316,6 @@ impl Engine {
             seed,
             duration,
             record,
-            speed_bound,
         })
     }
 
@@ -620,7 +614,6 @@ impl Engine {
         let Some(next) = next else { return Ok(()) };
         // Move, in parallel, against the snapshot of the other robots.
         let (n, h) = timing.substeps(next - t);
-        let speed_bound = self.speed_bound;
         self.agents.par_iter_mut().enumerate().for_each(|(i, a)| {
             let setup = &scenario.robots[i];
             let robot = &setup.robot;
@@ -631,20 +624,42 @@ impl Engine {
                 p.0 + p.1
             };
             let mut energy = 0.0;
-            // Nothing within reach this period (this robot's, another's, a moving obstacle's): the
-            // steps need no contact checks. Reach is bounded by 1.5 × the fastest top speed.
+            // The period's steps, free of obstacles. Every B on the way lies within the path's
+            // length of where B starts, and a moving obstacle comes at most its speed × the period
+            // nearer: when that grown disc touches nothing (the other robots as they were at the
+            // start, like every check of the period), no step can touch anything and the steps
+            // stand as they are; otherwise each step is checked and stopped at contact.
             let span = next - t;
-            let reach = (speed_bound.max(a.state.u.abs() * 1.5) + world.max_moving_speed()) * span + 0.01;
             let radius = robot.spec.body_radius;
-            let clear = !a.contact && !touches(world, t, bodies, robot.axle_center(&a.state), radius + 2.0 * reach);
+            a.path.clear();
+            let mut free = a.state;
+            let mut length = 0.0;
+            let mut b = robot.axle_center(&free);
+            for _ in 0..n {
+                free = Integrator::Rk4.step(robot, &free, e, h);
+                let next_b = robot.axle_center(&free);
+                length += (next_b - b).norm();
+                b = next_b;
+                a.path.push(free);
+            }
+            let margin = length + world.max_moving_speed() * span;
+            let clear = !a.contact
+                && margin.is_finite()
+                && !touches(world, t, bodies, robot.axle_center(&a.state), radius + margin);
             for j in 1..=n {
                 let now = t + j as f64 * h;
                 let before = a.state;
-                let moved = Integrator::Rk4.step(robot, &before, e, h);
                 let (after, blocked) = if clear {
-                    (moved, false)
+                    (a.path[j - 1], false)
                 } else {
-                    resolve(robot, world, now, bodies, &before, moved)
+                    resolve(
+                        robot,
+                        world,
+                        now,
+                        bodies,
+                        &before,
+                        Integrator::Rk4.step(robot, &before, e, h),
+                    )
                 };
                 if let Some((variable, value)) = after.first_non_finite() {
                     a.error = Some(RunError::NonFinite {

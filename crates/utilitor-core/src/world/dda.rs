@@ -4,7 +4,7 @@
 //! The grid has `nx × ny` unit cells covering [0, nx] × [0, ny]. The ray is origin + t·dir in
 //! cell units; pass dir = (unit direction)/cell size and t comes out in metres.
 
-use crate::math::Vec2;
+use crate::math::{cell, Vec2};
 
 /// Which face of a cell the ray came in through.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,8 +77,8 @@ pub fn walk<T>(
         return None;
     }
     let p = origin + dir * t0;
-    let mut i = (p.x.floor() as i64).clamp(0, nx as i64 - 1);
-    let mut j = (p.y.floor() as i64).clamp(0, ny as i64 - 1);
+    let mut i = cell(p.x, nx) as i64;
+    let mut j = cell(p.y, ny) as i64;
     let axis = |o: f64, d: f64, c: i64| -> (i64, f64, f64) {
         if d > 0.0 {
             (1, (c as f64 + 1.0 - o) / d, 1.0 / d)

@@ -6,7 +6,7 @@
 
 use super::dda::walk;
 use super::ray::{ray_circle, Hit, Ray};
-use crate::math::Vec2;
+use crate::math::{cell, Vec2};
 
 /// The other robots, as a query sees them: their grid and the index of the asking robot (skipped;
 /// `usize::MAX` skips none). `None`: no other robots.
@@ -88,7 +88,7 @@ impl DiscGrid {
 
     fn span(&self, k: usize) -> (usize, usize, usize, usize) {
         let (c, r) = self.discs[k];
-        let f = |v: f64, o: f64, n: usize| (((v - o) / self.cell).floor().max(0.0) as usize).min(n - 1);
+        let f = |v: f64, o: f64, n: usize| cell((v - o) / self.cell, n);
         (
             f(c.x - r, self.origin.x, self.nx),
             f(c.x + r, self.origin.x, self.nx),
@@ -129,7 +129,7 @@ impl DiscGrid {
 
     /// Whether a disc of `radius` at `p` overlaps a disc other than `skip`.
     pub fn touches(&self, p: Vec2, radius: f64, skip: usize) -> bool {
-        let f = |v: f64, o: f64, n: usize| ((v - o) / self.cell).floor().clamp(0.0, n as f64 - 1.0) as usize;
+        let f = |v: f64, o: f64, n: usize| cell((v - o) / self.cell, n);
         if self.discs.is_empty() {
             return false;
         }

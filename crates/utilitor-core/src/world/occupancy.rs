@@ -8,7 +8,7 @@
 
 use super::dda::{walk, Entry};
 use super::ray::{Hit, Ray};
-use crate::math::{Pose, Vec2};
+use crate::math::{floor, Pose, Vec2};
 
 /// An occupancy map placed in the world.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,7 +71,7 @@ impl OccupancyGrid {
     /// The cell holding world point `p`, if it is on the map.
     pub fn cell_at(&self, p: Vec2) -> Option<(usize, usize)> {
         let c = self.to_cells(p);
-        let (i, j) = (c.x.floor() as i64, c.y.floor() as i64);
+        let (i, j) = (floor(c.x), floor(c.y));
         (i >= 0 && j >= 0 && (i as usize) < self.width && (j as usize) < self.height)
             .then_some((i as usize, j as usize))
     }
@@ -124,8 +124,8 @@ impl OccupancyGrid {
     pub fn is_free(&self, p: Vec2, radius: f64) -> bool {
         let c = self.to_cells(p);
         let r = radius / self.resolution;
-        let (i0, i1) = ((c.x - r).floor() as i64, (c.x + r).floor() as i64);
-        let (j0, j1) = ((c.y - r).floor() as i64, (c.y + r).floor() as i64);
+        let (i0, i1) = (floor(c.x - r), floor(c.x + r));
+        let (j0, j1) = (floor(c.y - r), floor(c.y + r));
         for j in j0.max(0)..=j1.min(self.height as i64 - 1) {
             for i in i0.max(0)..=i1.min(self.width as i64 - 1) {
                 if self.blocks(i, j) {

@@ -5,7 +5,7 @@
 use super::dda::walk;
 use super::ray::{Hit, Ray};
 use super::shape::Shape;
-use crate::math::Vec2;
+use crate::math::{cell, Vec2};
 
 /// Shapes and the grid that indexes them.
 #[derive(Debug, Clone, PartialEq)]
@@ -94,7 +94,7 @@ impl ShapeGrid {
     pub fn is_free(&self, p: Vec2, radius: f64) -> bool {
         let c = (p - self.origin) * (1.0 / self.cell);
         let r = radius / self.cell;
-        let clamp = |v: f64, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
+        let clamp = cell;
         if c.x + r < 0.0 || c.y + r < 0.0 || c.x - r > self.nx as f64 || c.y - r > self.ny as f64 {
             return true;
         }
