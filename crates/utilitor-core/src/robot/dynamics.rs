@@ -95,14 +95,19 @@ impl Voltages {
 
 /// A robot-dynamics model: the time derivative of the state under applied voltages.
 pub trait Dynamics {
+    /// ẋ = f(x, E), given `heading` = (sin φ, cos φ) of the state's φ (an integrator that knows
+    /// them already saves computing them again).
+    fn derivative_at(&self, state: &State, e: Voltages, heading: (f64, f64)) -> State;
+
     /// ẋ = f(x, E).
-    fn derivative(&self, state: &State, e: Voltages) -> State;
+    fn derivative(&self, state: &State, e: Voltages) -> State {
+        self.derivative_at(state, e, state.phi.sin_cos())
+    }
 }
 
 /// The kinematics of G, eq. (3): ẋ = u·cos φ − b·ω·sin φ, ẏ = u·sin φ + b·ω·cos φ, φ̇ = ω.
-/// Returns (ẋ, ẏ, φ̇) for the offset b from B to G.
-pub fn kinematics(state: &State, b: f64) -> (f64, f64, f64) {
-    let (s, c) = state.phi.sin_cos();
+/// Returns (ẋ, ẏ, φ̇) for the offset b from B to G, given `(s, c)` = (sin φ, cos φ).
+pub fn kinematics(state: &State, b: f64, (s, c): (f64, f64)) -> (f64, f64, f64) {
     (
         state.u * c - b * state.omega * s,
         state.u * s + b * state.omega * c,
@@ -120,10 +125,10 @@ pub enum Model {
 }
 
 impl Dynamics for Model {
-    fn derivative(&self, state: &State, e: Voltages) -> State {
+    fn derivative_at(&self, state: &State, e: Voltages, heading: (f64, f64)) -> State {
         match self {
-            Model::Voltage(m) => m.derivative(state, e),
-            Model::Identified(m) => m.derivative(state, e),
+            Model::Voltage(m) => m.derivative_at(state, e, heading),
+            Model::Identified(m) => m.derivative_at(state, e, heading),
         }
     }
 }

@@ -46,10 +46,10 @@ impl IdentifiedDynamics {
 }
 
 impl Dynamics for IdentifiedDynamics {
-    fn derivative(&self, s: &State, e: Voltages) -> State {
+    fn derivative_at(&self, s: &State, e: Voltages, heading: (f64, f64)) -> State {
         let [t1, t2, t3, t4, t5, t6] = self.theta;
         let (u_ref, w_ref) = self.references(e);
-        let (x, y, phi) = kinematics(s, self.com_offset);
+        let (x, y, phi) = kinematics(s, self.com_offset, heading);
         State {
             x,
             y,

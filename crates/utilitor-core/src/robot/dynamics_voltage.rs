@@ -41,6 +41,33 @@ pub struct VoltageDynamics {
     pub wheel_separation: f64,
     /// b, offset from B to G along the heading, m.
     pub com_offset: f64,
+    /// The six coefficients of u̇ and ω̇, worked out once (a step takes four derivatives).
+    rates: Rates,
+}
+
+/// u̇ = uww·ω² − uu·u + ue·E_u and ω̇ = −wuw·u·ω − ww·ω + we·E_ω: eq. (6)'s coefficients.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Rates {
+    uww: f64,
+    uu: f64,
+    ue: f64,
+    wuw: f64,
+    ww: f64,
+    we: f64,
+}
+
+impl Rates {
+    fn of(c: Constants, r: f64, rh: f64, d: f64) -> Self {
+        let Constants { a1, a2, a3, a4 } = c;
+        Rates {
+            uww: (a3 / a1) * rh * r,
+            uu: 2.0 * (a4 / a1),
+            ue: 2.0 * r / a1,
+            wuw: 2.0 * (a3 / a2) * rh * r,
+            ww: (a4 / a2) * d * d,
+            we: 2.0 * r * d / a2,
+        }
+    }
 }
 
 impl VoltageDynamics {
@@ -77,6 +104,7 @@ impl VoltageDynamics {
             tire_radius: r_hat,
             wheel_separation: d,
             com_offset: b,
+            rates: Rates::of(constants, r, r_hat, d),
         }
     }
 
@@ -102,17 +130,22 @@ impl VoltageDynamics {
 }
 
 impl Dynamics for VoltageDynamics {
-    fn derivative(&self, s: &State, e: Voltages) -> State {
-        let Constants { a1, a2, a3, a4 } = self.constants;
-        let (r, rh, d) = (self.wheel_radius, self.tire_radius, self.wheel_separation);
-        let (x, y, phi) = kinematics(s, self.com_offset);
+    fn derivative_at(&self, s: &State, e: Voltages, heading: (f64, f64)) -> State {
+        let Rates {
+            uww,
+            uu,
+            ue,
+            wuw,
+            ww,
+            we,
+        } = self.rates;
+        let (x, y, phi) = kinematics(s, self.com_offset, heading);
         State {
             x,
             y,
             phi,
-            u: (a3 / a1) * rh * r * s.omega * s.omega - 2.0 * (a4 / a1) * s.u + (2.0 * r / a1) * e.e_u(),
-            omega: -2.0 * (a3 / a2) * rh * r * s.u * s.omega - (a4 / a2) * d * d * s.omega
-                + (2.0 * r * d / a2) * e.e_omega(),
+            u: uww * s.omega * s.omega - uu * s.u + ue * e.e_u(),
+            omega: -wuw * s.u * s.omega - ww * s.omega + we * e.e_omega(),
         }
     }
 }

@@ -113,6 +113,12 @@ impl Robot {
         }
     }
 
+    /// Electrical power into both motors, ΣE·i, W (what [`Robot::sample`] gives, without the rest).
+    pub fn power(&self, s: &State, e: Voltages) -> f64 {
+        let (wr, wl) = self.wheel_speeds(s);
+        e.right * self.motor.current(e.right, wr) + e.left * self.motor.current(e.left, wl)
+    }
+
     /// The fastest time constant of the speed dynamics, s: min(τ_u, τ_ω) for eq. (6)
     /// (τ_u = a1/(2·a4), τ_ω = a2/(a4·d²)), min(θ1/θ4, θ2/θ6) for the identified model.
     pub fn fastest_time_constant(&self) -> f64 {
@@ -135,7 +141,7 @@ impl Robot {
 }
 
 impl Dynamics for Robot {
-    fn derivative(&self, state: &State, e: Voltages) -> State {
-        self.model.derivative(state, e)
+    fn derivative_at(&self, state: &State, e: Voltages, heading: (f64, f64)) -> State {
+        self.model.derivative_at(state, e, heading)
     }
 }

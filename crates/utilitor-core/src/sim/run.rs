@@ -619,13 +619,10 @@ impl Engine {
             let robot = &setup.robot;
             let bodies = Some((grid, i));
             let e = a.voltages;
-            let power = |s: &State| {
-                let p = robot.sample(s, e).power;
-                p.0 + p.1
-            };
             let mut energy = 0.0;
             // The period's steps, free of obstacles. Every B on the way lies within the path's
-            // length of where B starts, and a moving obstacle comes at most its speed × the period
+            // length of where B starts (a step moves B by at most |ΔG| + |b|·|Δφ|, so no
+            // trigonometry is needed), and a moving obstacle comes at most its speed × the period
             // nearer: when that grown disc touches nothing (the other robots as they were at the
             // start, like every check of the period), no step can touch anything and the steps
             // stand as they are; otherwise each step is checked and stopped at contact.
@@ -634,18 +631,19 @@ impl Engine {
             a.path.clear();
             let mut free = a.state;
             let mut length = 0.0;
-            let mut b = robot.axle_center(&free);
+            let offset = robot.spec.com_offset.abs();
             for _ in 0..n {
-                free = Integrator::Rk4.step(robot, &free, e, h);
-                let next_b = robot.axle_center(&free);
-                length += (next_b - b).norm();
-                b = next_b;
+                let next = Integrator::Rk4.step(robot, &free, e, h);
+                let (dx, dy) = (next.x - free.x, next.y - free.y);
+                length += (dx * dx + dy * dy).sqrt() + offset * (next.phi - free.phi).abs();
+                free = next;
                 a.path.push(free);
             }
             let margin = length + world.max_moving_speed() * span;
             let clear = !a.contact
                 && margin.is_finite()
                 && !touches(world, t, bodies, robot.axle_center(&a.state), radius + margin);
+            let mut power = robot.power(&a.state, e);
             for j in 1..=n {
                 let now = t + j as f64 * h;
                 let before = a.state;
@@ -671,7 +669,9 @@ impl Engine {
                     });
                     return;
                 }
-                energy += 0.5 * h * (power(&before) + power(&after));
+                let power_after = robot.power(&after, e);
+                energy += 0.5 * h * (power + power_after);
+                power = power_after;
                 a.record.distance += (after.x - before.x).hypot(after.y - before.y);
                 if blocked && !a.contact {
                     a.record.collisions += 1;
