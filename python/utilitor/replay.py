@@ -1,0 +1,90 @@
+"""`utilitor replay DIR`: a run folder as one self-contained HTML page that plays it.
+
+The page (:mod:`utilitor.viewer`) needs no network and opens from disk: it draws the world, the
+robots with their paths and sonar cones, the running script and active packet, a bar per
+pattern's utility and the Fig. 5 phasors of each degree of freedom, with play/pause, speed and a
+time slider.
+
+A large run stays smooth because at most :data:`CELL_BUDGET` numbers are embedded: every k-th
+control instant is kept, k the same for every robot and fixed up front from the run's length,
+robots and drawn columns (the last instant always kept); the robots' poses are interpolated
+between kept instants, and every event is kept. Numbers are quantised (see :mod:`utilitor.viewer`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+
+from utilitor import viewer
+from utilitor.errors import UtilitorError
+from utilitor.recording import Keep, RunFolder
+from utilitor.run import _progress_bar
+
+#: Numbers embedded in a replay, at most (about 7 bytes each: a page of some 15 MB).
+CELL_BUDGET = 2_000_000
+#: Control instants read from timeline.csv at a time.
+CHUNK_ROWS = 500
+
+
+def replay(
+    folder: str | os.PathLike[str], out: str | os.PathLike[str] | None = None, progress: bool = False
+) -> tuple[Path, int]:
+    """Writes the replay of run folder ``folder`` to ``out`` (default ``folder/replay.html``);
+    returns its path and k, the stride of the kept instants. ``progress`` shows a bar when it
+    takes longer than a second."""
+    run = RunFolder(folder)
+    run.timeline  # noqa: B018 — fails with the fix (`--record csv`) before any work
+    robots = [viewer.robot_description(r) for r in run.summary["robots"]]
+    steps = int(run.summary["steps"])
+    widest = max(len(viewer.columns_of(r)) for r in robots)
+    keep = Keep(steps, max(2, CELL_BUDGET // (len(robots) * widest)))
+    keep.open(run.info)
+    events: list[tuple[str, float, str, str]] = []
+    bar = _AfterASecond(f"replay {run.summary['scenario']}", progress)
+    done = 0
+    for chunk in run.chunks(rows=CHUNK_ROWS):
+        keep.write(chunk)
+        events += chunk.events
+        done += len(next(iter(chunk.robots.values()))["t"])
+        bar(0.9 * done / steps)  # reading is most of the work; the page is the rest
+    samples = []
+    for desc in robots:
+        present = [c for c in viewer.columns_of(desc) if c in run.info.columns(desc["name"])]
+        samples.append(f"{json.dumps(desc['name'])}:{viewer.rows_json(keep.columns(desc['name'], present), desc)}")
+    described = {
+        "scenario": run.summary["scenario"],
+        "seed": run.summary.get("seed"),
+        "duration": run.summary.get("duration"),
+        "control_period": run.summary["control_period"],
+        "stride": keep.stride,
+        "world": viewer.world_description(run.world),
+        "robots": robots,
+        "events": events,
+    }
+    run_json = json.dumps(described, allow_nan=False)[:-1] + ',"samples":{' + ",".join(samples) + "}}"
+    path = Path(out) if out is not None else run.path / "replay.html"
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(viewer.page(run_json), encoding="utf-8")
+    except OSError as e:
+        raise UtilitorError(f"error: {path}: cannot write the replay: {e.strerror or e}") from None
+    bar(1.0)
+    return path, keep.stride
+
+
+class _AfterASecond:
+    """Feeds :func:`utilitor.run._progress_bar` once a second has gone by: quick work shows none."""
+
+    def __init__(self, label: str, enabled: bool) -> None:
+        self.label, self.enabled = label, enabled
+        self.start = time.perf_counter()
+        self.bar = None
+
+    def __call__(self, fraction: float) -> None:
+        if self.bar is None and self.enabled and time.perf_counter() - self.start > 1.0:
+            self.bar = _progress_bar(self.label, True)
+        if self.bar is not None:
+            self.bar(min(1.0, fraction))

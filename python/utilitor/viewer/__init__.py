@@ -1,0 +1,131 @@
+"""The browser viewer's data and page, shared by ``utilitor replay`` and ``utilitor serve``.
+
+The page (``index.html`` with the scripts and style of this folder inlined) draws a *run*: a JSON
+object with the scenario's name, seed and control period, the ``world`` (``World.drawing()``, its
+occupancy maps as base64 cells), each robot's description (body, sonars, patterns and their DOF,
+scripts, packets), and ``samples``: per robot, columns of the timeline's control instants. A
+replay embeds the whole run in the file; the live view sends the description first, then the
+rows of each chunk as they are stepped.
+
+Columns are quantised to :data:`QUANTUM` (t to 1 µs) and written as JSON numbers, an empty cell
+(NaN) as ``null`` and ±∞ as ``±1e999``, which every JSON parser reads as ±infinity (REP 117
+readings). ``script`` and ``packet`` are indices into the robot's ``scripts`` and ``packets``
+(−1: none).
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+from importlib import resources
+from typing import Any
+
+import numpy as np
+
+#: Resolution of every embedded column but ``t``: 0.1 mm, 10⁻⁴ rad, 10⁻⁴ of a utility or a volt.
+QUANTUM = 1e-4
+#: Resolution of ``t``, s.
+TIME_QUANTUM = 1e-6
+
+#: The timeline columns the page draws, besides each sonar's, pattern's and DOF's.
+BASE_COLUMNS = ("t", "x", "y", "phi", "u", "omega", "e_right", "e_left", "contact", "battery")
+
+#: Scripts of the page in the order they load: one concept each.
+SCRIPTS = ("store.js", "draw.js", "panels.js", "player.js")
+
+
+def robot_description(summary_robot: dict[str, Any]) -> dict[str, Any]:
+    """What the page needs to know of a robot, from its entry in ``summary.json``: body, axle
+    offset b, E_max, each sonar's mount in ``base_link`` and cone, patterns with their DOF,
+    scripts and packets."""
+    spec = summary_robot.get("spec") or {}
+    mounts = {s["name"]: s for s in spec.get("sensors", [])}
+    return {
+        "name": summary_robot["name"],
+        "body_radius": spec.get("body_radius", 0.2),
+        "com_offset": spec.get("com_offset", 0.0),
+        "max_voltage": (spec.get("driver") or {}).get("max_voltage", 12.0),
+        "sonars": [
+            {k: mounts[n][k] for k in ("name", "x", "y", "yaw", "field_of_view", "min_range", "max_range")}
+            for n in summary_robot.get("sonars", [])
+        ],
+        "patterns": summary_robot.get("patterns", []),
+        "scripts": list(summary_robot.get("scripts", [])),
+        "packets": list(summary_robot.get("packets", [])),
+    }
+
+
+def world_description(world: dict[str, Any]) -> dict[str, Any]:
+    """world.json for the page: each map's cells as base64 int8 (row-major from the origin)."""
+    maps = []
+    for m in world.get("maps", []):
+        cells = np.asarray(m["data"], dtype=np.int8)
+        maps.append(
+            {
+                "width": int(cells.shape[1]),
+                "height": int(cells.shape[0]),
+                "resolution": float(m["resolution"]),
+                "origin": [float(v) for v in m["origin"]],
+                "cells": base64.b64encode(np.ascontiguousarray(cells).tobytes()).decode("ascii"),
+            }
+        )
+    return {
+        **{k: world.get(k, []) for k in ("shapes", "moving", "beacons", "chargers")},
+        "maps": maps,
+        "extent": world["extent"],
+    }
+
+
+def columns_of(robot: dict[str, Any]) -> list[str]:
+    """The timeline columns the page draws for a robot (a :func:`robot_description`)."""
+    cols = list(BASE_COLUMNS)
+    cols += [f"sonar.{s['name']}" for s in robot["sonars"]]
+    cols += [f"{p['name']}.{part}" for p in robot["patterns"] for part in ("response", "utility")]
+    cols += [f"{dof}.{part}" for dof in ("translate", "rotate") for part in ("response", "utility")]
+    return [*cols, "script", "packet"]
+
+
+def rows_json(cols: dict[str, np.ndarray], robot: dict[str, Any]) -> str:
+    """A robot's rows (NumPy columns by name, ``script`` and ``packet`` as names) as the JSON
+    object of columns the page reads: the drawn columns the timeline has, quantised; names as
+    indices into the robot's lists, which grow with names not seen before."""
+    out = []
+    for c in columns_of(robot):
+        if c not in cols:
+            continue
+        if c in ("script", "packet"):
+            names = robot[c + "s"]
+            text = json.dumps([_index(names, str(v)) for v in cols[c]])
+        else:
+            decimals = round(-np.log10(TIME_QUANTUM if c == "t" else QUANTUM))
+            text = json.dumps(np.round(np.asarray(cols[c], dtype=np.float64), decimals).tolist())
+            text = text.replace("-Infinity", "-1e999").replace("Infinity", "1e999").replace("NaN", "null")
+        out.append(f"{json.dumps(c)}:{text}")
+    return "{" + ",".join(out) + "}"
+
+
+def _index(names: list[str], name: str) -> int:
+    if not name:
+        return -1
+    if name not in names:
+        names.append(name)
+    return names.index(name)
+
+
+def asset(name: str) -> str:
+    """A file of the viewer (a script, the style, the page)."""
+    return resources.files(__package__).joinpath(name).read_text(encoding="utf-8")
+
+
+def page(run_json: str | None, live: bool = False) -> str:
+    """The viewer's page, every script and style inlined; ``run_json`` embeds a run (a replay)."""
+    scripts = [*SCRIPTS, "live.js"] if live else list(SCRIPTS)
+    inline = "\n".join(f"<script>\n{asset(s)}\n</script>" for s in scripts)
+    data = "" if run_json is None else run_json.replace("</", "<\\/")
+    return (
+        asset("index.html")
+        .replace("/*STYLE*/", asset("viewer.css"))
+        .replace("<!--RUN-->", data)
+        .replace("<!--SCRIPTS-->", inline)
+        .replace("<!--MODE-->", "live" if live else "replay")
+    )

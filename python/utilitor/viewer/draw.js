@@ -1,0 +1,228 @@
+// draw.js — the world view: map cells, shapes, moving obstacles, chargers and beacons, then
+// each robot's path, sonar cones with their readings, body and heading. Drawn in `map`
+// coordinates (REP 103: x right, y up, metres); wheel zooms about the cursor, dragging pans.
+"use strict";
+
+const COLOURS = ["#3b7dd8", "#d8583b", "#2e9e57", "#9b59b6", "#e0a800", "#17a2b8", "#8d6e63", "#e83e8c"];
+
+class WorldView {
+  constructor(canvas, store) {
+    this.canvas = canvas;
+    this.store = store;
+    this.ctx = canvas.getContext("2d");
+    this.maps = store.world.maps.map(mapImage);
+    this.fit();
+    // The canvas's listeners are added once and act on its latest view (a live reset makes another).
+    const first = !canvas.utilitorView;
+    canvas.utilitorView = this;
+    if (first) {
+      new ResizeObserver(() => canvas.utilitorView.resize()).observe(canvas);
+      WorldView.listen(canvas);
+    }
+    this.resize();
+  }
+
+  /** Frames the world's extent. */
+  fit() {
+    const [x0, y0, x1, y1] = this.store.world.extent;
+    this.center = [(x0 + x1) / 2, (y0 + y1) / 2];
+    this.span = [Math.max(x1 - x0, 1), Math.max(y1 - y0, 1)];
+    this.zoom = 1;
+  }
+
+  resize() {
+    const dpr = window.devicePixelRatio || 1;
+    this.canvas.width = Math.max(1, Math.round(this.canvas.clientWidth * dpr));
+    this.canvas.height = Math.max(1, Math.round(this.canvas.clientHeight * dpr));
+    if (this.lastFrame) this.draw(...this.lastFrame);
+  }
+
+  /** Pixels per metre. */
+  scale() {
+    const { width, height } = this.canvas;
+    return 0.95 * this.zoom * Math.min(width / this.span[0], height / this.span[1]);
+  }
+
+  /** A canvas pixel as a point of `map`. */
+  toWorld(px, py) {
+    const s = this.scale();
+    return [this.center[0] + (px - this.canvas.width / 2) / s, this.center[1] - (py - this.canvas.height / 2) / s];
+  }
+
+  /** Wheel: zoom about the cursor; drag: pan; double click: frame the world again. */
+  static listen(c) {
+    const view = () => c.utilitorView;
+    const dpr = () => window.devicePixelRatio || 1;
+    c.addEventListener("wheel", (e) => {
+      e.preventDefault();
+      const v = view();
+      const before = v.toWorld(e.offsetX * dpr(), e.offsetY * dpr());
+      v.zoom *= Math.exp(-e.deltaY * 0.0015);
+      const after = v.toWorld(e.offsetX * dpr(), e.offsetY * dpr());
+      v.center[0] += before[0] - after[0];
+      v.center[1] += before[1] - after[1];
+      v.resize();
+    }, { passive: false });
+    let drag = null;
+    c.addEventListener("pointerdown", (e) => { drag = [e.offsetX, e.offsetY]; c.setPointerCapture(e.pointerId); });
+    c.addEventListener("pointerup", () => { drag = null; });
+    c.addEventListener("pointermove", (e) => {
+      if (!drag) return;
+      const v = view(), s = v.scale() / dpr();
+      v.center[0] -= (e.offsetX - drag[0]) / s;
+      v.center[1] += (e.offsetY - drag[1]) / s;
+      drag = [e.offsetX, e.offsetY];
+      v.resize();
+    });
+    c.addEventListener("dblclick", () => { view().fit(); view().resize(); });
+  }
+
+  /** Draws the world at `t` with the robots in `states` (Store.robotAt), `selected` highlighted. */
+  draw(t, states, selected) {
+    this.lastFrame = [t, states, selected];
+    const ctx = this.ctx, s = this.scale();
+    const px = 1 / s; // one canvas pixel, in metres
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.fillStyle = "#fafafa";
+    ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
+    ctx.setTransform(s, 0, 0, -s, this.canvas.width / 2 - s * this.center[0], this.canvas.height / 2 + s * this.center[1]);
+    ctx.lineJoin = "round";
+    const world = this.store.world;
+    world.maps.forEach((m, i) => {
+      ctx.save();
+      ctx.translate(m.origin[0], m.origin[1]);
+      ctx.rotate(m.origin[2] || 0);
+      ctx.imageSmoothingEnabled = false;
+      ctx.drawImage(this.maps[i], 0, 0, m.width * m.resolution, m.height * m.resolution);
+      ctx.restore();
+    });
+    for (const shape of world.shapes) drawShape(ctx, shape, px, "#8c8c8c", "#333");
+    for (const c of world.chargers) {
+      circle(ctx, c.center, c.radius);
+      ctx.fillStyle = "rgba(46,158,87,0.15)";
+      ctx.fill();
+      ctx.setLineDash([4 * px, 3 * px]);
+      stroke(ctx, "#2e9e57", 1.5 * px);
+      ctx.setLineDash([]);
+    }
+    for (const b of world.beacons) {
+      circle(ctx, b.center, b.radius);
+      ctx.fillStyle = CSS.supports("color", b.color) ? b.color : "#888";
+      ctx.fill();
+      stroke(ctx, "#000", px);
+    }
+    for (const m of world.moving) {
+      if (m.path && m.path.length > 1) {
+        ctx.beginPath();
+        m.path.forEach(([x, y], i) => (i ? ctx.lineTo(x, y) : ctx.moveTo(x, y)));
+        if (m.loop) ctx.closePath();
+        ctx.setLineDash([5 * px, 4 * px]);
+        stroke(ctx, "rgba(230,126,34,0.7)", px);
+        ctx.setLineDash([]);
+      }
+      const [dx, dy] = this.store.movingOffset(m, t);
+      ctx.save();
+      ctx.translate(dx, dy);
+      drawShape(ctx, m, px, "rgba(230,126,34,0.85)", "#333");
+      ctx.restore();
+    }
+    this.store.robots.forEach((desc, i) => {
+      const st = states[i];
+      if (st) this.drawRobot(desc, st, COLOURS[i % COLOURS.length], desc.name === selected, px);
+    });
+  }
+
+  drawRobot(desc, st, colour, selected, px) {
+    const ctx = this.ctx;
+    // the path of G so far
+    const s = this.store.samples[desc.name];
+    ctx.beginPath();
+    ctx.moveTo(s.x[0], s.y[0]);
+    for (let k = 1; k <= st.k; k++) ctx.lineTo(s.x[k], s.y[k]);
+    ctx.lineTo(st.x, st.y);
+    stroke(ctx, colour, (selected ? 1.8 : 1) * px);
+    // base_link at the axle centre B = G − b·(cos φ, sin φ); sonars are mounted in it
+    const c = Math.cos(st.phi), sn = Math.sin(st.phi);
+    const bx = st.x - desc.com_offset * c, by = st.y - desc.com_offset * sn;
+    desc.sonars.forEach((so, j) => {
+      const r = st.sonar[j];
+      if (r === null || r === undefined) return;
+      const sx = bx + so.x * c - so.y * sn, sy = by + so.x * sn + so.y * c;
+      const axis = st.phi + so.yaw;
+      // REP 117: +inf no echo within max_range (an empty outline), −inf closer than min_range
+      const reach = r === Infinity ? so.max_range : r === -Infinity ? so.min_range : r;
+      ctx.beginPath();
+      ctx.moveTo(sx, sy);
+      ctx.arc(sx, sy, Math.max(reach, 1e-3), axis - so.field_of_view / 2, axis + so.field_of_view / 2);
+      ctx.closePath();
+      if (Number.isFinite(r)) {
+        ctx.fillStyle = "rgba(240,190,40,0.14)";
+        ctx.fill();
+        stroke(ctx, "rgba(180,130,0,0.35)", 0.6 * px);
+        ctx.beginPath(); // the echo: the arc at the reading
+        ctx.arc(sx, sy, reach, axis - so.field_of_view / 2, axis + so.field_of_view / 2);
+        stroke(ctx, "rgba(190,120,0,0.9)", 2 * px);
+      } else if (r === -Infinity) {
+        ctx.fillStyle = "rgba(216,59,59,0.5)";
+        ctx.fill();
+      } else {
+        stroke(ctx, "rgba(120,120,120,0.15)", 0.6 * px);
+      }
+    });
+    circle(ctx, [bx, by], desc.body_radius);
+    ctx.fillStyle = st.contact ? "rgba(216,59,59,0.45)" : hexAlpha(colour, 0.3);
+    ctx.fill();
+    stroke(ctx, colour, (selected ? 2.5 : 1.5) * px);
+    ctx.beginPath();
+    ctx.moveTo(bx, by);
+    ctx.lineTo(bx + desc.body_radius * c, by + desc.body_radius * sn);
+    stroke(ctx, colour, 2.5 * px);
+  }
+}
+
+/** An occupancy grid (nav_msgs/OccupancyGrid: rows from the origin going up in y, 0…100, −1
+ *  unknown) as an image whose row 0 is the origin's: the view's y-up transform puts it right. */
+function mapImage(m) {
+  const bytes = Uint8Array.from(atob(m.cells), (ch) => ch.charCodeAt(0));
+  const img = new ImageData(m.width, m.height);
+  for (let i = 0; i < bytes.length; i++) {
+    const v = bytes[i] > 127 ? bytes[i] - 256 : bytes[i]; // int8
+    const shade = v < 0 ? 205 : Math.round(255 - 2.55 * Math.min(v, 100));
+    img.data.set([shade, shade, shade, 255], 4 * i);
+  }
+  const canvas = document.createElement("canvas");
+  canvas.width = m.width;
+  canvas.height = m.height;
+  canvas.getContext("2d").putImageData(img, 0, 0);
+  return canvas;
+}
+
+function drawShape(ctx, shape, px, fill, edge) {
+  if (shape.kind === "circle") {
+    circle(ctx, shape.center, shape.radius);
+  } else {
+    ctx.beginPath();
+    shape.points.forEach(([x, y], i) => (i ? ctx.lineTo(x, y) : ctx.moveTo(x, y)));
+    if (shape.kind === "segment") return stroke(ctx, edge, 2.5 * px);
+    ctx.closePath();
+  }
+  ctx.fillStyle = fill;
+  ctx.fill();
+  stroke(ctx, edge, px);
+}
+
+function circle(ctx, [x, y], r) {
+  ctx.beginPath();
+  ctx.arc(x, y, r, 0, 2 * Math.PI);
+}
+
+function stroke(ctx, colour, width) {
+  ctx.strokeStyle = colour;
+  ctx.lineWidth = width;
+  ctx.stroke();
+}
+
+function hexAlpha(hex, a) {
+  const n = parseInt(hex.slice(1), 16);
+  return `rgba(${n >> 16},${(n >> 8) & 255},${n & 255},${a})`;
+}
