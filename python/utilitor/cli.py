@@ -206,6 +206,28 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from utilitor.replay import replay
+
+    path, stride = replay(args.folder, args.out, progress=not args.quiet)
+    if not args.quiet:
+        kept = "every control instant" if stride == 1 else f"every {stride}th control instant (a long run)"
+        print(f"wrote {path} ({kept}); open it in a browser")
+    return 0
+
+
+def _cmd_serve(args: argparse.Namespace) -> int:
+    from utilitor.serve import serve_scenario
+
+    def ready(server) -> None:
+        print(f"serving {args.scenario} at {server.url()} (Ctrl+C to stop)", flush=True)
+        if server.token:
+            print("the page and the websocket need the token in that address: share it only with who may drive")
+
+    serve_scenario(args.scenario, args.host, args.port, args.seed, args.duration, args.speed, ready)
+    return 0
+
+
 def _cmd_presets(args: argparse.Namespace) -> int:
     if args.name:
         for p in presets():
@@ -352,6 +374,38 @@ def _parser() -> argparse.ArgumentParser:
     sh = sub.add_parser("show", help="print a built-in scenario as a file to copy and edit")
     sh.add_argument("name", metavar="NAME")
     sh.set_defaults(run=_cmd_show)
+
+    rp = sub.add_parser(
+        "replay",
+        help="write a run folder as one HTML page that plays it in a browser",
+        description="Write DIR/replay.html: one self-contained page (no network needed) that plays the run of "
+        "`utilitor run … --out DIR`: world, robots, paths, sonar cones, script and packet, utilities, Fig. 5 "
+        "phasors, with play/pause, speed and a time slider.",
+    )
+    rp.add_argument("folder", metavar="DIR", help="a run folder (`utilitor run SCENARIO --out DIR`)")
+    rp.add_argument("--out", metavar="HTML", help="the page to write (default DIR/replay.html)")
+    rp.add_argument("--quiet", action="store_true", help="no progress bar, print nothing on success")
+    rp.set_defaults(run=_cmd_replay)
+
+    sv = sub.add_parser(
+        "serve",
+        help="run a scenario live in the browser, and drive a robot with the arrow keys",
+        description="Run a scenario in real time and serve the viewer at http://HOST:PORT/: arrow keys or a "
+        "gamepad take a robot's motors over (manual mode), A hands it back to its behaviours; space pauses, "
+        "S steps, shift+R resets.",
+    )
+    sv.add_argument("scenario", nargs="?", default="builtin:wander", metavar="SCENARIO", help="default wander")
+    sv.add_argument("--port", type=int, default=8765, metavar="N", help="port (default 8765; 0: any free one)")
+    sv.add_argument(
+        "--host",
+        default="127.0.0.1",
+        metavar="H",
+        help="address to bind (default 127.0.0.1, this machine only; any other prints a token the page needs)",
+    )
+    sv.add_argument("--seed", type=int, metavar="N", help="seed of every random draw (default: the scenario's)")
+    sv.add_argument("--duration", type=_positive_float, metavar="S", help="seconds to run (default: the scenario's)")
+    sv.add_argument("--speed", type=_positive_float, default=1.0, metavar="X", help="simulated s per wall s (1)")
+    sv.set_defaults(run=_cmd_serve)
 
     p = sub.add_parser("presets", help="list the built-in robots with their derived constants")
     p.add_argument("name", nargs="?", help="print this preset's robot file")
