@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -69,3 +71,37 @@ def robot_file(tmp_path: Path):
         return path
 
     return write
+
+
+def chromium() -> str:
+    """The Chromium that the browser tests drive (Playwright cannot download one here)."""
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    assert exe, "the browser tests drive Chromium through Playwright: install it with `apt-get install chromium`"
+    return exe
+
+
+@contextlib.contextmanager
+def chromium_pages():
+    """Yields ``page()``, which opens a Chromium page (Playwright) and returns it with the list
+    of the console errors and uncaught exceptions it reports."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        engine = p.chromium.launch(executable_path=chromium())
+
+        def page():
+            errors: list[str] = []
+            pg = engine.new_page(viewport={"width": 1400, "height": 820})
+            pg.on("console", lambda m: errors.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
+            pg.on("pageerror", lambda e: errors.append(f"page error: {e}"))
+            return pg, errors
+
+        yield page
+        engine.close()
+
+
+@pytest.fixture
+def browser():
+    """``page, errors = browser()``: see :func:`chromium_pages`."""
+    with chromium_pages() as page:
+        yield page

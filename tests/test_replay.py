@@ -1,0 +1,163 @@
+"""`utilitor replay`: a run folder as one page, played in a real browser (Chromium via Playwright).
+
+The page's displayed state is checked against timeline.csv read here with the csv module.
+``python tests/test_replay.py`` redraws docs/images/replay-errand.png.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from conftest import REPO, _cli
+
+#: The errand past the switch to `recharge` (t ≈ 7.7 s): scripts and packets change.
+DURATION = "12"
+#: Quantisation of the embedded columns (utilitor.viewer.QUANTUM), with a margin.
+TOLERANCE = 1e-4
+
+
+@pytest.fixture(scope="module")
+def errand(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("errand")
+    for args in (("run", "errand", "--duration", DURATION, "--out", out, "--quiet"), ("replay", out, "--quiet")):
+        p = subprocess.run([_cli(), *map(str, args)], capture_output=True, text=True, timeout=300)
+        assert p.returncode == 0 and p.stdout == "", p.stderr
+    return out
+
+
+def timeline(folder: Path) -> list[dict[str, str]]:
+    with (folder / "timeline.csv").open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def telling_rows(rows: list[dict[str, str]]) -> list[dict[str, str]]:
+    """The first row, the first of each (script, packet) that follows another, a middle one and the last."""
+    picked = [rows[0]]
+    for prev, row in itertools.pairwise(rows):
+        if (row["script"], row["packet"]) != (prev["script"], prev["packet"]):
+            picked.append(row)
+    return [*picked, rows[len(rows) // 2], rows[-1]]
+
+
+def open_replay(browser, html: Path):
+    page, errors = browser()
+    page.goto(html.resolve().as_uri())
+    page.wait_for_function("window.utilitorViewer !== undefined")
+    return page, errors
+
+
+def test_the_page_shows_the_pose_script_and_packet_of_timeline_csv(errand, browser):
+    html = (errand / "replay.html").read_text()
+    assert "http://" not in html and "https://" not in html, "the page must need no network"
+    page, errors = open_replay(browser, errand / "replay.html")
+    rows = telling_rows(timeline(errand))
+    assert len({r["packet"] for r in rows}) >= 2, "the run should switch packets"
+    for row in rows:
+        t = float(row["t"])
+        state = page.evaluate("t => window.utilitorViewer.seek(t)", t)
+        (shown,) = state["robots"]
+        assert shown["name"] == row["robot"]
+        assert shown["t"] == pytest.approx(t, abs=1e-6)
+        for key in ("x", "y", "phi"):
+            assert shown[key] == pytest.approx(float(row[key]), abs=TOLERANCE), (t, key)
+        assert (shown["script"], shown["packet"]) == (row["script"], row["packet"]), t
+        # and on the page, for a person
+        cells = page.eval_on_selector_all(
+            f'#robots tr[data-robot="{row["robot"]}"] td', "tds => tds.map(c => c.textContent)"
+        )
+        assert cells[4:] == [row["script"], row["packet"]]
+        assert float(cells[1]) == pytest.approx(float(row["x"]), abs=1e-3)
+    assert errors == []
+
+
+def test_between_two_instants_the_pose_is_between_theirs(errand, browser):
+    page, errors = open_replay(browser, errand / "replay.html")
+    rows = timeline(errand)
+    a, b = rows[100], rows[101]
+    mid = (float(a["t"]) + float(b["t"])) / 2
+    (shown,) = page.evaluate("t => window.utilitorViewer.seek(t)", mid)["robots"]
+    assert shown["t"] == pytest.approx(float(a["t"]), abs=1e-6)  # the sample it shows
+    assert shown["x"] == pytest.approx((float(a["x"]) + float(b["x"])) / 2, abs=TOLERANCE)
+    assert shown["packet"] == a["packet"]
+    assert errors == []
+
+
+def test_play_advances_time_and_stops_at_the_end(errand, browser):
+    page, errors = open_replay(browser, errand / "replay.html")
+    end = float(timeline(errand)[-1]["t"])
+    page.evaluate(f"window.utilitorViewer.seek({end - 1.0})")
+    page.select_option("#speed", "4")
+    page.click("#play")
+    page.wait_for_function(f"window.utilitorViewer.state().t >= {end} && !window.utilitorViewer.state().playing")
+    assert page.text_content("#clock") == f"t = {end:.2f} s"
+    # the events so far are listed, in order of time
+    events = page.eval_on_selector_all("#events li", "ls => ls.map(l => l.dataset.type)")
+    assert events[:2] == ["script_pushed", "packet_activated"] and "script_pushed" in events[2:]
+    assert errors == []
+
+
+def test_a_long_run_is_decimated_to_the_budget(errand, tmp_path, monkeypatch, browser):
+    from utilitor import replay, viewer
+
+    monkeypatch.setattr(replay, "CELL_BUDGET", 10_000)
+    path, stride = replay.replay(errand, tmp_path / "small.html")
+    rows = timeline(errand)
+    cells = len(
+        viewer.columns_of(viewer.robot_description(json.loads((errand / "summary.json").read_text())["robots"][0]))
+    )
+    assert stride == math.ceil(len(rows) / (10_000 // cells))
+    page, errors = open_replay(browser, path)
+    kept = page.evaluate("window.utilitorViewer.store.samples.ivwan.t")
+    assert kept[:3] == pytest.approx([float(rows[k]["t"]) for k in (0, stride, 2 * stride)])
+    assert kept[-1] == pytest.approx(float(rows[-1]["t"]))  # the last instant is always kept
+    row = rows[stride * 3]
+    (shown,) = page.evaluate("t => window.utilitorViewer.seek(t)", float(row["t"]))["robots"]
+    assert (shown["x"], shown["packet"]) == (pytest.approx(float(row["x"]), abs=TOLERANCE), row["packet"])
+    assert errors == []
+
+
+def test_a_missing_folder_or_timeline_says_how_to_make_one(cli, tmp_path):
+    r = cli("replay", tmp_path / "nowhere")
+    assert r.code == 2 and r.err.count("\n") == 1
+    assert "nowhere" in r.err and "utilitor run SCENARIO --out" in r.err
+    assert cli("run", "errand", "--duration", "1", "--record", "none", "--out", tmp_path / "bare", "--quiet").code == 0
+    r = cli("replay", tmp_path / "bare")
+    assert r.code == 2 and "timeline.csv" in r.err and "--record csv" in r.err
+
+
+def screenshot(browser, html: Path, png: Path, t: float) -> None:
+    """A picture of the replay at ``t``, as docs/viewing.md shows it."""
+    page, errors = open_replay(browser, html)
+    page.evaluate(f"window.utilitorViewer.seek({t})")
+    page.screenshot(path=str(png))
+    assert errors == []
+
+
+def test_the_screenshot_is_a_picture_of_the_run(errand, browser, tmp_path):
+    from PIL import Image
+
+    screenshot(browser, errand / "replay.html", tmp_path / "replay.png", 9.0)
+    with Image.open(tmp_path / "replay.png") as im:
+        assert (im.width, im.height) == (1400, 820)
+        assert len(im.convert("RGB").getcolors(1 << 16) or ()) > 50  # drawn, not blank
+
+
+if __name__ == "__main__":
+    # Redraws docs/images/replay-errand.png from a fresh errand run.
+    import tempfile
+
+    from conftest import chromium_pages
+
+    with tempfile.TemporaryDirectory() as tmp, chromium_pages() as page:
+        out = Path(tmp) / "errand"
+        subprocess.run([_cli(), "run", "errand", "--duration", DURATION, "--out", out, "--quiet"], check=True)
+        subprocess.run([_cli(), "replay", out, "--quiet"], check=True)
+        screenshot(page, out / "replay.html", REPO / "docs" / "images" / "replay-errand.png", 9.0)
+    print("wrote docs/images/replay-errand.png", file=sys.stderr)
