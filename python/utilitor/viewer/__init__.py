@@ -1,7 +1,7 @@
 """The browser viewer's data and page, shared by ``utilitor replay`` and ``utilitor serve``.
 
 The page (``index.html`` with the scripts and style of this folder inlined) draws a *run*: a JSON
-object with the scenario's name, seed and control period, the ``world`` (``World.drawing()``, its
+object with the scenario's name, seed and control period, the ``world`` (world.json, its
 occupancy maps as base64 cells), each robot's description (body, sonars, patterns and their DOF,
 scripts, packets), and ``samples``: per robot, columns of the timeline's control instants. A
 replay embeds the whole run in the file; the live view sends the description first, then the
@@ -38,27 +38,27 @@ def robot_description(summary_robot: dict[str, Any]) -> dict[str, Any]:
     """What the page needs to know of a robot, from its entry in ``summary.json``: body, axle
     offset b, E_max, each sonar's mount in ``base_link`` and cone, patterns with their DOF,
     scripts and packets."""
-    spec = summary_robot.get("spec") or {}
-    mounts = {s["name"]: s for s in spec.get("sensors", [])}
+    spec = summary_robot["spec"]
+    mounts = {s["name"]: s for s in spec["sensors"]}
     return {
         "name": summary_robot["name"],
-        "body_radius": spec.get("body_radius", 0.2),
-        "com_offset": spec.get("com_offset", 0.0),
-        "max_voltage": (spec.get("driver") or {}).get("max_voltage", 12.0),
+        "body_radius": spec["body_radius"],
+        "com_offset": spec["com_offset"],
+        "max_voltage": spec["driver"]["max_voltage"],
         "sonars": [
             {k: mounts[n][k] for k in ("name", "x", "y", "yaw", "field_of_view", "min_range", "max_range")}
-            for n in summary_robot.get("sonars", [])
+            for n in summary_robot["sonars"]
         ],
-        "patterns": summary_robot.get("patterns", []),
-        "scripts": list(summary_robot.get("scripts", [])),
-        "packets": list(summary_robot.get("packets", [])),
+        "patterns": summary_robot["patterns"],
+        "scripts": list(summary_robot["scripts"]),
+        "packets": list(summary_robot["packets"]),
     }
 
 
 def world_description(world: dict[str, Any]) -> dict[str, Any]:
     """world.json for the page: each map's cells as base64 int8 (row-major from the origin)."""
     maps = []
-    for m in world.get("maps", []):
+    for m in world["maps"]:
         cells = np.asarray(m["data"], dtype=np.int8)
         maps.append(
             {
@@ -70,7 +70,7 @@ def world_description(world: dict[str, Any]) -> dict[str, Any]:
             }
         )
     return {
-        **{k: world.get(k, []) for k in ("shapes", "moving", "beacons", "chargers")},
+        **{k: world[k] for k in ("shapes", "moving", "beacons", "chargers")},
         "maps": maps,
         "extent": world["extent"],
     }

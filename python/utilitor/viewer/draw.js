@@ -11,6 +11,7 @@ class WorldView {
     this.store = store;
     this.ctx = canvas.getContext("2d");
     this.maps = store.world.maps.map(mapImage);
+    this.frame = frameOf(store.world, this.maps);
     this.fit();
     // The canvas's listeners are added once and act on its latest view (a live reset makes another).
     const first = !canvas.utilitorView;
@@ -22,9 +23,9 @@ class WorldView {
     this.resize();
   }
 
-  /** Frames the world's extent. */
+  /** Frames the world. */
   fit() {
-    const [x0, y0, x1, y1] = this.store.world.extent;
+    const [x0, y0, x1, y1] = this.frame;
     this.center = [(x0 + x1) / 2, (y0 + y1) / 2];
     this.span = [Math.max(x1 - x0, 1), Math.max(y1 - y0, 1)];
     this.zoom = 1;
@@ -181,20 +182,47 @@ class WorldView {
 }
 
 /** An occupancy grid (nav_msgs/OccupancyGrid: rows from the origin going up in y, 0…100, −1
- *  unknown) as an image whose row 0 is the origin's: the view's y-up transform puts it right. */
+ *  unknown) as an image whose row 0 is the origin's: the view's y-up transform puts it right.
+ *  `known` is the bounding box of the known cells, in cells: [col0, row0, col1, row1]. */
 function mapImage(m) {
   const bytes = Uint8Array.from(atob(m.cells), (ch) => ch.charCodeAt(0));
   const img = new ImageData(m.width, m.height);
+  const known = [Infinity, Infinity, -Infinity, -Infinity];
   for (let i = 0; i < bytes.length; i++) {
     const v = bytes[i] > 127 ? bytes[i] - 256 : bytes[i]; // int8
     const shade = v < 0 ? 205 : Math.round(255 - 2.55 * Math.min(v, 100));
     img.data.set([shade, shade, shade, 255], 4 * i);
+    if (v >= 0) {
+      const col = i % m.width, row = Math.floor(i / m.width);
+      known[0] = Math.min(known[0], col); known[1] = Math.min(known[1], row);
+      known[2] = Math.max(known[2], col + 1); known[3] = Math.max(known[3], row + 1);
+    }
   }
   const canvas = document.createElement("canvas");
   canvas.width = m.width;
   canvas.height = m.height;
   canvas.getContext("2d").putImageData(img, 0, 0);
+  canvas.known = known;
   return canvas;
+}
+
+/** What to frame: the world's extent, or for a bare map (nothing but cells) its known cells,
+ *  not the unknown margin around them, as utilitor.plot frames it. */
+function frameOf(world, images) {
+  const bare = !(world.shapes.length || world.moving.length || world.beacons.length);
+  const corners = [];
+  world.maps.forEach((m, i) => {
+    const [c0, r0, c1, r1] = images[i].known;
+    if (!Number.isFinite(c0)) return;
+    const [ox, oy, yaw] = m.origin, c = Math.cos(yaw || 0), s = Math.sin(yaw || 0);
+    for (const [col, row] of [[c0, r0], [c1, r0], [c1, r1], [c0, r1]]) {
+      const x = col * m.resolution, y = row * m.resolution;
+      corners.push([ox + c * x - s * y, oy + s * x + c * y]);
+    }
+  });
+  if (!bare || !corners.length) return world.extent;
+  const xs = corners.map((p) => p[0]), ys = corners.map((p) => p[1]);
+  return [Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)];
 }
 
 function drawShape(ctx, shape, px, fill, edge) {
