@@ -48,6 +48,7 @@ impl State {
 
 impl Add for State {
     type Output = State;
+    #[inline]
     fn add(self, o: State) -> State {
         State {
             x: self.x + o.x,
@@ -61,6 +62,7 @@ impl Add for State {
 
 impl Mul<f64> for State {
     type Output = State;
+    #[inline]
     fn mul(self, k: f64) -> State {
         State {
             x: self.x * k,
@@ -83,11 +85,13 @@ pub struct Voltages {
 
 impl Voltages {
     /// The common-mode input E_u = (E_r + E_l)/2 of eq. (6).
+    #[inline]
     pub fn e_u(&self) -> f64 {
         0.5 * (self.right + self.left)
     }
 
     /// The differential input E_ω = (E_r − E_l)/2 of eq. (6).
+    #[inline]
     pub fn e_omega(&self) -> f64 {
         0.5 * (self.right - self.left)
     }
@@ -107,6 +111,7 @@ pub trait Dynamics {
 
 /// The kinematics of G, eq. (3): ẋ = u·cos φ − b·ω·sin φ, ẏ = u·sin φ + b·ω·cos φ, φ̇ = ω.
 /// Returns (ẋ, ẏ, φ̇) for the offset b from B to G, given `(s, c)` = (sin φ, cos φ).
+#[inline]
 pub fn kinematics(state: &State, b: f64, (s, c): (f64, f64)) -> (f64, f64, f64) {
     (
         state.u * c - b * state.omega * s,
@@ -125,6 +130,7 @@ pub enum Model {
 }
 
 impl Dynamics for Model {
+    #[inline]
     fn derivative_at(&self, state: &State, e: Voltages, heading: (f64, f64)) -> State {
         match self {
             Model::Voltage(m) => m.derivative_at(state, e, heading),

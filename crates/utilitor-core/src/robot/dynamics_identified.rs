@@ -46,6 +46,7 @@ impl IdentifiedDynamics {
 }
 
 impl Dynamics for IdentifiedDynamics {
+    #[inline]
     fn derivative_at(&self, s: &State, e: Voltages, heading: (f64, f64)) -> State {
         let [t1, t2, t3, t4, t5, t6] = self.theta;
         let (u_ref, w_ref) = self.references(e);

@@ -130,6 +130,7 @@ impl VoltageDynamics {
 }
 
 impl Dynamics for VoltageDynamics {
+    #[inline]
     fn derivative_at(&self, s: &State, e: Voltages, heading: (f64, f64)) -> State {
         let Rates {
             uww,

@@ -8,6 +8,7 @@ const SMALL_TURN: f64 = 0.02;
 
 /// (sin, cos) of `to`, given `heading` = (sin, cos) of `from`: the angle-sum formulas with
 /// δ = to − from, for the stages of a step, where δ is a small fraction of a radian.
+#[inline]
 fn turned((s, c): (f64, f64), from: f64, to: f64) -> (f64, f64) {
     let d = to - from;
     if d.abs() >= SMALL_TURN {
@@ -44,12 +45,27 @@ impl Integrator {
     /// let s = State { u: 2.0, ..State::default() };
     /// assert_eq!(Integrator::Rk4.step(&Coast, &s, Voltages::default(), 0.5).x, 1.0);
     /// ```
+    #[inline]
     pub fn step(self, f: &impl Dynamics, s: &State, e: Voltages, h: f64) -> State {
-        match self {
-            Integrator::Euler => *s + f.derivative(s, e) * h,
+        self.step_from(f, s, e, h, s.phi.sin_cos()).0
+    }
+
+    /// [`Integrator::step`] given `heading` = (sin φ, cos φ) of `s`; returns the new state and
+    /// its heading, so a run of steps calls `sin_cos` only where φ jumps by [`SMALL_TURN`] or
+    /// more (each turn adds at most a unit in the last place: 50 steps stay within 10⁻¹⁴).
+    #[inline]
+    pub fn step_from(
+        self,
+        f: &impl Dynamics,
+        s: &State,
+        e: Voltages,
+        h: f64,
+        heading: (f64, f64),
+    ) -> (State, (f64, f64)) {
+        let next = match self {
+            Integrator::Euler => *s + f.derivative_at(s, e, heading) * h,
             Integrator::Rk4 => {
-                // sin φ and cos φ once; each later stage's heading is φ turned by a small δ.
-                let heading = s.phi.sin_cos();
+                // Each later stage's heading is φ turned by a small δ.
                 let k1 = f.derivative_at(s, e, heading);
                 let s2 = *s + k1 * (0.5 * h);
                 let k2 = f.derivative_at(&s2, e, turned(heading, s.phi, s2.phi));
@@ -59,7 +75,8 @@ impl Integrator {
                 let k4 = f.derivative_at(&s4, e, turned(heading, s.phi, s4.phi));
                 *s + (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0)
             }
-        }
+        };
+        (next, turned(heading, s.phi, next.phi))
     }
 }
 

@@ -53,6 +53,7 @@ impl Motor {
     }
 
     /// Armature current i = (E − kb·ω_w)/Ra, A, at voltage `e` and wheel speed `omega_wheel`.
+    #[inline]
     pub fn current(&self, e: f64, omega_wheel: f64) -> f64 {
         (e - self.back_emf_constant * omega_wheel) / self.resistance
     }

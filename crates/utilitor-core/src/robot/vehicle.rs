@@ -89,12 +89,17 @@ impl Robot {
     }
 
     /// The axle centre B = G − b·(cos φ, sin φ) in state `s`, m.
+    #[inline]
     pub fn axle_center(&self, s: &State) -> Vec2 {
         let b = self.spec.com_offset;
+        if b == 0.0 {
+            return Vec2::new(s.x, s.y); // G on the axle: no trigonometry
+        }
         Vec2::new(s.x - b * s.phi.cos(), s.y - b * s.phi.sin())
     }
 
     /// Wheel angular speeds ω_r,l = (u ± d·ω/2)/r, rad/s.
+    #[inline]
     pub fn wheel_speeds(&self, s: &State) -> (f64, f64) {
         let (r, d) = (self.spec.wheel_radius, self.spec.wheel_separation);
         ((s.u + 0.5 * d * s.omega) / r, (s.u - 0.5 * d * s.omega) / r)
@@ -114,6 +119,7 @@ impl Robot {
     }
 
     /// Electrical power into both motors, ΣE·i, W (what [`Robot::sample`] gives, without the rest).
+    #[inline]
     pub fn power(&self, s: &State, e: Voltages) -> f64 {
         let (wr, wl) = self.wheel_speeds(s);
         e.right * self.motor.current(e.right, wr) + e.left * self.motor.current(e.left, wl)
@@ -141,6 +147,7 @@ impl Robot {
 }
 
 impl Dynamics for Robot {
+    #[inline]
     fn derivative_at(&self, state: &State, e: Voltages, heading: (f64, f64)) -> State {
         self.model.derivative_at(state, e, heading)
     }

@@ -155,8 +155,9 @@ struct Agent {
     sonars: Vec<usize>,
     /// Events already handed out by [`Engine::drain`].
     drained_events: usize,
-    /// The states of the steps of a period, before contact checks (kept to reuse its memory).
-    path: Vec<State>,
+    /// The states of the steps of a period, before contact checks, with their (sin φ, cos φ)
+    /// (kept to reuse its memory).
+    path: Vec<(State, (f64, f64))>,
 }
 
 /// `r` with the final pose and battery of a robot in `state` run by `controller`.
@@ -632,33 +633,39 @@ impl Engine {
             let mut free = a.state;
             let mut length = 0.0;
             let offset = robot.spec.com_offset.abs();
+            let start_heading = free.phi.sin_cos();
+            let mut heading = start_heading;
             for _ in 0..n {
-                let next = Integrator::Rk4.step(robot, &free, e, h);
+                let next;
+                (next, heading) = Integrator::Rk4.step_from(robot, &free, e, h, heading);
                 let (dx, dy) = (next.x - free.x, next.y - free.y);
                 length += (dx * dx + dy * dy).sqrt() + offset * (next.phi - free.phi).abs();
                 free = next;
-                a.path.push(free);
+                a.path.push((free, heading));
             }
             let margin = length + world.max_moving_speed() * span;
             let clear = !a.contact
                 && margin.is_finite()
                 && !touches(world, t, bodies, robot.axle_center(&a.state), radius + margin);
             let mut power = robot.power(&a.state, e);
+            // The free steps stand until a step is stopped; from then on each is taken anew.
+            let mut stopped = false;
+            let mut heading = start_heading;
             for j in 1..=n {
                 let now = t + j as f64 * h;
                 let before = a.state;
-                let (after, blocked) = if clear {
-                    (a.path[j - 1], false)
+                let moved;
+                (moved, heading) = if stopped {
+                    Integrator::Rk4.step_from(robot, &before, e, h, heading)
                 } else {
-                    resolve(
-                        robot,
-                        world,
-                        now,
-                        bodies,
-                        &before,
-                        Integrator::Rk4.step(robot, &before, e, h),
-                    )
+                    a.path[j - 1]
                 };
+                let (after, blocked) = if clear {
+                    (moved, false)
+                } else {
+                    resolve(robot, world, now, bodies, &before, moved)
+                };
+                stopped |= blocked;
                 if let Some((variable, value)) = after.first_non_finite() {
                     a.error = Some(RunError::NonFinite {
                         robot: setup.name.clone(),
@@ -672,7 +679,8 @@ impl Engine {
                 let power_after = robot.power(&after, e);
                 energy += 0.5 * h * (power + power_after);
                 power = power_after;
-                a.record.distance += (after.x - before.x).hypot(after.y - before.y);
+                let (dx, dy) = (after.x - before.x, after.y - before.y);
+                a.record.distance += (dx * dx + dy * dy).sqrt();
                 if blocked && !a.contact {
                     a.record.collisions += 1;
                     a.record.events.push(Event {
