@@ -148,7 +148,6 @@ impl PyRobot {
             if let Sensor::Sonar(sonar) = s {
                 let rays: Vec<(f64, f64, f64, f64, bool)> = sonar
                     .trace(&scene, base)
-                    .iter()
                     .map(|r| {
                         (
                             r.ray.origin.x,

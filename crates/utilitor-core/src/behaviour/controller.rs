@@ -108,7 +108,8 @@ impl Controller {
         }
     }
 
-    /// One period: scripts, patterns, synthesis, volts. `values` is the full table.
+    /// One period: scripts, patterns, synthesis, volts, into `out` (whose memory is reused, so
+    /// a period allocates nothing once the vectors have grown). `values` is the full table.
     #[allow(clippy::too_many_arguments, reason = "one period's inputs")]
     pub fn decide(
         &mut self,
@@ -119,45 +120,37 @@ impl Controller {
         wheels: (f64, f64),
         max_voltage: f64,
         callbacks: Option<&dyn Callbacks>,
-    ) -> Decision {
-        let mut changes = Vec::new();
-        self.sequencer.update(values, &mut changes);
+        out: &mut Decision,
+    ) {
+        out.changes.clear();
+        self.sequencer.update(values, &mut out.changes);
         let active: &[usize] = self.sequencer.active_packet().map_or(&[], |p| &self.packet_patterns[p]);
-        let utilitors: Vec<Option<Utilitor>> = self
-            .patterns
-            .iter()
-            .enumerate()
-            .map(|(i, p)| {
-                (p.enabled && active.contains(&i)).then(|| match (&p.kind, callbacks) {
-                    (PatternKind::Curves(spec, s), _) => spec.utilitor(values[*s]),
-                    (PatternKind::External, Some(cb)) => {
-                        let (r, u) = cb.pattern(robot, &p.name, t, &self.names, values);
-                        Utilitor::new(r, u)
-                    }
-                    (PatternKind::External, None) => Utilitor::default(),
-                })
+        out.utilitors.clear();
+        out.utilitors.extend(self.patterns.iter().enumerate().map(|(i, p)| {
+            (p.enabled && active.contains(&i)).then(|| match (&p.kind, callbacks) {
+                (PatternKind::Curves(spec, s), _) => spec.utilitor(values[*s]),
+                (PatternKind::External, Some(cb)) => {
+                    let (r, u) = cb.pattern(robot, &p.name, t, &self.names, values);
+                    Utilitor::new(r, u)
+                }
+                (PatternKind::External, None) => Utilitor::default(),
             })
-            .collect();
-        let resultants = Dof::ALL.map(|dof| {
+        }));
+        let utilitors = &out.utilitors;
+        out.resultants = Dof::ALL.map(|dof| {
             synthesize(
                 self.patterns
                     .iter()
-                    .zip(&utilitors)
+                    .zip(utilitors)
                     .filter(|(p, _)| p.dof == dof)
                     .filter_map(|(_, u)| *u),
             )
         });
-        let (rt, rr) = (resultants[0].utilitor.response, resultants[1].utilitor.response);
-        let voltages = match self.mode {
+        let (rt, rr) = (out.resultants[0].utilitor.response, out.resultants[1].utilitor.response);
+        out.voltages = match self.mode {
             Mode::Voltage => voltage_mode(rt, rr, max_voltage),
             Mode::Velocity => self.loops.step(rt, rr, wheels, dt),
         };
-        Decision {
-            utilitors,
-            resultants,
-            voltages,
-            changes,
-        }
     }
 
     /// Advances the drives over `dt` with the energy the motors drew (J) and the charging power (W).

@@ -219,20 +219,17 @@ impl Sonar {
 
     /// Each ray of the cone from `base` (the pose of `base_link`): where it goes, what it hits
     /// within `max_range`, and whether that surface echoes (incidence ≤ `critical_angle`).
-    pub fn trace(&self, scene: &Scene<'_>, base: Pose) -> Vec<RayTrace> {
+    pub fn trace<'a>(&'a self, scene: &'a Scene<'_>, base: Pose) -> impl Iterator<Item = RayTrace> + 'a {
         let pose = base.compose(self.mount);
-        self.ray_angles
-            .iter()
-            .map(|a| {
-                let ray = Ray::new(pose.position.x, pose.position.y, pose.yaw + a);
-                let hit = scene.world.raycast(&ray, self.spec.max_range, scene.t, scene.bodies);
-                RayTrace {
-                    ray,
-                    distance: hit.map(|h| h.distance),
-                    echoes: hit.is_some_and(|h| h.distance == 0.0 || h.incidence(&ray) <= self.spec.critical_angle),
-                }
-            })
-            .collect()
+        self.ray_angles.iter().map(move |a| {
+            let ray = Ray::new(pose.position.x, pose.position.y, pose.yaw + a);
+            let hit = scene.world.raycast(&ray, self.spec.max_range, scene.t, scene.bodies);
+            RayTrace {
+                ray,
+                distance: hit.map(|h| h.distance),
+                echoes: hit.is_some_and(|h| h.distance == 0.0 || h.incidence(&ray) <= self.spec.critical_angle),
+            }
+        })
     }
 
     /// Pings once from `base` (the pose of `base_link`): the nearest accepted echo, then noise and
@@ -241,7 +238,6 @@ impl Sonar {
         let s = &self.spec;
         let nearest = self
             .trace(scene, base)
-            .iter()
             .filter(|r| r.echoes)
             .filter_map(|r| r.distance)
             .fold(f64::INFINITY, f64::min);

@@ -12,7 +12,7 @@ use super::error::RunError;
 use super::scenario::Scenario;
 use crate::behaviour::script::Change;
 use crate::behaviour::stimulus::{bearing, wander, Builtin};
-use crate::behaviour::{Callbacks, Controller, Dof};
+use crate::behaviour::{Callbacks, Controller, Decision, Dof};
 use crate::math::{Pose, Vec2};
 use crate::robot::{Integrator, State, Voltages};
 use crate::sensing::rng::Stream;
@@ -158,6 +158,8 @@ struct Agent {
     /// The states of the steps of a period, before contact checks, with their (sin φ, cos φ)
     /// (kept to reuse its memory).
     path: Vec<(State, (f64, f64))>,
+    /// The latest decision (kept to reuse its memory).
+    decision: Decision,
 }
 
 /// `r` with the final pose and battery of a robot in `state` run by `controller`.
@@ -285,6 +287,7 @@ impl Engine {
                 sonars,
                 drained_events: 0,
                 path: Vec::new(),
+                decision: Decision::default(),
             });
         }
         let mut grid = DiscGrid::default();
@@ -542,7 +545,8 @@ impl Engine {
             }
             let c = &mut a.controller;
             c.complete(&mut a.values, i, t, callbacks);
-            let decision = c.decide(
+            let decision = &mut a.decision;
+            c.decide(
                 &a.values,
                 i,
                 t,
@@ -550,6 +554,7 @@ impl Engine {
                 wheels,
                 robot.driver.max_voltage,
                 callbacks,
+                decision,
             );
             for change in &decision.changes {
                 let (kind, name) = match *change {
