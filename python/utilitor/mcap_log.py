@@ -1,29 +1,24 @@
 """`McapRecorder`: a run as Foxglove messages in ``run.mcap``, written while the run goes.
 
-Every message is stamped in simulated time (log time = publish time = the header stamp = t, in
-ns from 0). Frames follow :mod:`utilitor.frames`. Topics, for each robot ``R``:
+Every message is stamped in simulated time: log time = publish time = its own stamp = t, in ns
+from 0. Frames follow :mod:`utilitor.frames`. The topics (docs/viewing.md has the table):
 
-| topic | schema | what |
-|---|---|---|
-| ``/map``, ``/map_1`` … | ``foxglove.Grid`` | each occupancy map, once at t = 0 (field ``occupancy``: 0…100, −1 unknown) |
-| ``/world`` | ``foxglove.SceneUpdate`` | shapes, chargers, beacons, once at t = 0 |
-| ``/world/moving`` | ``foxglove.SceneUpdate`` | the moving obstacles, at every point of their track |
-| ``/tf`` | ``foxglove.FrameTransforms`` | ``map`` → ``R/odom`` → ``R/base_link`` at every instant |
-| ``/tf_static`` | ``foxglove.FrameTransforms`` | ``R/base_link`` → ``R/sonar/S`` at each sonar's mount, once |
-| ``/R/pose`` | ``foxglove.PoseInFrame`` | the pose of ``base_link`` in ``map`` |
-| ``/R/path`` | ``foxglove.SceneUpdate`` | the path so far, every second (thinned to at most ``PATH_POINTS`` points) |
-| ``/R/body`` | ``foxglove.SceneUpdate`` | the body disc and heading, in ``base_link``, once |
-| ``/R/sonar/cones`` | ``foxglove.SceneUpdate`` | one entity per sonar: its field of view, as long as the reading |
-| ``/R/sonar`` | JSON | per sonar ``range`` (m, ``null`` without one) and ``echo``: ``hit``, ``none`` (+inf), ``too_close`` (−inf) |
-| ``/R/motors`` | JSON | ``u``, ``omega``, ``e_right``, ``e_left``, ``i_right``, ``i_left``, ``contact`` |
-| ``/R/stimuli`` | JSON | every stimulus (``battery`` among them when the robot has one) |
-| ``/R/patterns`` | JSON | per pattern ``response`` and ``utility`` (``null`` while its packet is inactive) |
-| ``/R/dofs`` | JSON | per degree of freedom (``translate``, ``rotate``) the resultant ``response`` and ``utility`` |
-| ``/R/behaviour`` | JSON | the running ``script`` and active ``packet`` |
-| ``/log`` | ``foxglove.Log`` | every event (scripts, packets, goals, collisions, charging, manual control); ``name`` is the robot |
+- ``/map`` (``/map_1`` …): each occupancy map as a ``foxglove.Grid`` (field ``occupancy``, 0…100,
+  −1 unknown), once at t = 0; ``/world``: shapes, chargers and beacons, a ``SceneUpdate`` once;
+  ``/world/moving``: the moving obstacles at every point of their track.
+- ``/tf``: ``FrameTransforms`` ``map`` → ``R/odom`` → ``R/base_link`` of every robot R at every
+  instant; ``/tf_static``: ``R/base_link`` → ``R/sonar/S`` at each sonar's mount, once.
+- per robot: ``/R/pose`` (``PoseInFrame`` of base_link in map), ``/R/path`` (the path so far, a
+  ``SceneUpdate`` every second), ``/R/body`` (once), ``/R/sonar/cones`` (a ``SceneUpdate`` entity
+  per sonar: its field of view, as long as the reading).
+- per robot, JSON to plot: ``/R/sonar`` (each sonar's ``range``, null without one, and ``echo``:
+  ``hit``, ``none`` for +inf, ``too_close`` for −inf), ``/R/motors`` (u, ω, voltages, currents,
+  contact), ``/R/stimuli`` (battery among them), ``/R/patterns`` and ``/R/dofs`` (``response``
+  and ``utility``, null while inactive), ``/R/behaviour`` (``script``, ``packet``).
+- ``/log``: every event as a ``foxglove.Log`` whose ``name`` is the robot.
 
-``summary.json`` is attached to the file when the run ends. Nothing kept between chunks grows
-with the run: a robot's path is thinned by halves as it grows (:class:`Path`).
+``summary.json`` is attached when the run ends. Nothing kept between chunks grows with the run:
+a robot's path is thinned by halves as it grows (:class:`Path`).
 """
 
 from __future__ import annotations
@@ -69,6 +64,7 @@ from foxglove.messages import (
 )
 
 from utilitor import frames
+from utilitor.moving import Tracks, disc
 from utilitor.recording import Chunk, RunInfo
 
 #: Most points a published path holds; past it the path keeps every other point.
@@ -205,11 +201,21 @@ class _Robot:
         self.rows = 0
         present = set(robot["columns"])
         groups = {
-            "sonar": [(s, sub, f"sonar.{s}", kind) for s in robot["sonars"] for sub, kind in (("range", "number"), ("echo", "echo"))],
+            "sonar": [
+                (s, sub, f"sonar.{s}", kind)
+                for s in robot["sonars"]
+                for sub, kind in (("range", "number"), ("echo", "echo"))
+            ],
             "motors": [(c, None, c, "number") for c in MOTOR_COLUMNS if c in present],
             "stimuli": [(s, None, s, "number") for s in robot["stimuli"] if s in present],
-            "patterns": [(p, q, f"{p}.{q}", "number") for p in (p["name"] for p in robot["patterns"]) for q in ("response", "utility")],
-            "dofs": [(d, q, f"{d}.{q}", "number") for d in DOFS if f"{d}.utility" in present for q in ("response", "utility")],
+            "patterns": [
+                (p, q, f"{p}.{q}", "number")
+                for p in (p["name"] for p in robot["patterns"])
+                for q in ("response", "utility")
+            ],
+            "dofs": [
+                (d, q, f"{d}.{q}", "number") for d in DOFS if f"{d}.utility" in present for q in ("response", "utility")
+            ],
             "behaviour": [(c, None, c, "string") for c in ("script", "packet") if c in present],
         }
         self.groups = [
@@ -363,18 +369,16 @@ class McapRecorder:
         self._writer = foxglove.open_mcap(self.path, allow_overwrite=True, context=self._ctx)
         world = info.world
         period = float(info.summary["control_period"])
-        self._half_period = period / 2.0
         self._tf = FrameTransformsChannel("/tf", context=self._ctx)
         self._log = LogChannel("/log", context=self._ctx)
         self._robots = [_Robot(self._ctx, r, period) for r in info.summary["robots"]]
         for k, m in enumerate(world["maps"]):
             GridChannel(frames.map_topic(k), context=self._ctx).log(_grid(m), log_time=0)
         entities = [_entity(f"shape/{k}", s, WALL) for k, s in enumerate(world["shapes"])]
-        entities += [_entity(f"charger/{k}", _disc(c), CHARGER) for k, c in enumerate(world["chargers"])]
-        entities += [_entity(f"beacon/{k}", _disc(b), _color(b["color"])) for k, b in enumerate(world["beacons"])]
+        entities += [_entity(f"charger/{k}", disc(c), CHARGER) for k, c in enumerate(world["chargers"])]
+        entities += [_entity(f"beacon/{k}", disc(b), _color(b["color"])) for k, b in enumerate(world["beacons"])]
         SceneUpdateChannel("/world", context=self._ctx).log(SceneUpdate(entities=entities), log_time=0)
-        self._moving = world["moving"]
-        self._moving_next = [0] * len(self._moving)
+        self._moving = Tracks(world["moving"], period)
         self._moving_channel = SceneUpdateChannel("/world/moving", context=self._ctx)
         tf_static: list[FrameTransform] = []
         for r in self._robots:
@@ -393,7 +397,9 @@ class McapRecorder:
                 transforms += r.transforms(t, c["x"][k], c["y"][k], c["phi"][k])
                 r.log(t, c, k)
             self._tf.log(FrameTransforms(transforms=transforms), log_time=frames.nanoseconds(t))
-            self._log_moving(t)
+            moving = [_entity(f"moving/{j}", shape, MOVING, t) for j, shape in self._moving.due(t)]
+            if moving:
+                self._moving_channel.log(SceneUpdate(entities=moving), log_time=frames.nanoseconds(t))
             self._t = t
         for robot, t, kind, name in chunk.events:
             level = LogLevel.Warning if kind == "collision" else LogLevel.Info
@@ -417,39 +423,10 @@ class McapRecorder:
         )
         self._writer.close()
 
-    def _log_moving(self, t: float) -> None:
-        """The moving obstacles whose track has a point up to ``t`` not yet logged, where they are
-        (a track's times and the timeline's match to well within half a control period)."""
-        until = t + self._half_period
-        entities = []
-        for k, m in enumerate(self._moving):
-            track, j = m["track"], self._moving_next[k]
-            if j < len(track) and track[j][0] <= until:
-                while j + 1 < len(track) and track[j + 1][0] <= until:
-                    j += 1
-                (_, x0, y0), (_, x, y) = track[0], track[j]
-                entities.append(_entity(f"moving/{k}", _moved(m, x - x0, y - y0), MOVING, t))
-                self._moving_next[k] = j + 1
-        if entities:
-            self._moving_channel.log(SceneUpdate(entities=entities), log_time=frames.nanoseconds(t))
-
 
 def _entity(id: str, shape: dict[str, Any], color: Color, t: float = 0.0) -> SceneEntity:
     """A world shape (``{kind: circle, center, radius}``, ``polygon`` or ``segment``) in ``map``."""
     return SceneEntity(timestamp=_stamp(t), frame_id=frames.MAP, id=id, **_primitives(shape, color))
-
-
-def _disc(thing: dict[str, Any]) -> dict[str, Any]:
-    """A charger or beacon's disc, as a circle shape."""
-    return {"kind": "circle", "center": thing["center"], "radius": thing["radius"]}
-
-
-def _moved(shape: dict[str, Any], dx: float, dy: float) -> dict[str, Any]:
-    """A shape moved by (dx, dy)."""
-    if shape["kind"] == "circle":
-        cx, cy = shape["center"]
-        return {"kind": "circle", "center": (cx + dx, cy + dy), "radius": shape["radius"]}
-    return {"kind": shape["kind"], "points": [(x + dx, y + dy) for x, y in shape["points"]]}
 
 
 def _color(name: str) -> Color:
