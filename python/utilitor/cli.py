@@ -179,6 +179,37 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export(args: argparse.Namespace) -> int:
+    from rosbags.rosbag2 import WriterError
+
+    from utilitor.export import export
+    from utilitor.mcap_log import McapRecorder
+    from utilitor.recording import RunFolder
+    from utilitor.rosbag2 import Rosbag2Recorder
+
+    if args.mcap is None and args.rosbag2 is None:
+        raise UtilitorError("error: export: name what to write: --mcap [OUT] and/or --rosbag2 OUT")
+    folder = RunFolder(args.folder)
+    recorders: list[McapRecorder | Rosbag2Recorder] = []
+    if args.mcap is not None:
+        recorders.append(McapRecorder(args.mcap or folder.path / "run.mcap"))
+    if args.rosbag2 is not None:
+        if Path(args.rosbag2).exists():
+            raise UtilitorError(f"error: --rosbag2 {args.rosbag2}: exists already; name a new folder for the bag")
+        recorders.append(Rosbag2Recorder(args.rosbag2))
+    try:
+        export(folder, recorders, progress=not args.quiet)
+    except OSError as e:
+        where = e.filename or " and ".join(str(r.path) for r in recorders)
+        raise UtilitorError(f"error: {where}: cannot write the export: {e.strerror or e}") from None
+    except WriterError as e:
+        raise UtilitorError(f"error: --rosbag2 {args.rosbag2}: cannot write the bag: {e}") from None
+    if not args.quiet:
+        for r in recorders:
+            print(f"wrote {r.path}")
+    return 0
+
+
 def _busiest_instant(r) -> float:
     """The first instant where the most patterns are active: a telling phasor picture."""
     import numpy as np
@@ -346,6 +377,20 @@ def _parser() -> argparse.ArgumentParser:
     )
     r.add_argument("--quiet", action="store_true", help="no progress bar, print nothing on success")
     r.set_defaults(run=_cmd_run)
+
+    e = sub.add_parser(
+        "export",
+        help="write a run folder as a Foxglove MCAP log and/or a ROS 2 bag",
+        description="Read a run folder (summary.json, world.json, timeline.csv) and write it as an MCAP file for "
+        "Foxglove and/or a ROS 2 bag (sqlite3, Humble types) for `ros2 bag play`; see docs/viewing.md.",
+    )
+    e.add_argument("folder", metavar="DIR", help="a run folder, made by `utilitor run SCENARIO --out DIR`")
+    e.add_argument(
+        "--mcap", nargs="?", const="", metavar="OUT", help="write an MCAP file (default DIR/run.mcap, replaced)"
+    )
+    e.add_argument("--rosbag2", metavar="OUT", help="write a ROS 2 bag folder OUT (it must not exist yet)")
+    e.add_argument("--quiet", action="store_true", help="no progress bar, print nothing on success")
+    e.set_defaults(run=_cmd_export)
 
     s = sub.add_parser("scenarios", help="list the built-in scenarios")
     s.set_defaults(run=_cmd_scenarios)

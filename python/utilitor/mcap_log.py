@@ -364,7 +364,8 @@ class McapRecorder:
         self.path = FilePath(path)
 
     def open(self, info: RunInfo) -> None:
-        """Creates the file (replacing one there) and writes what holds from t = 0."""
+        """Creates the file (and its folder; a file there is replaced) and writes what holds from t = 0."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
         self._ctx = foxglove.Context()
         self._writer = foxglove.open_mcap(self.path, allow_overwrite=True, context=self._ctx)
         world = info.world

@@ -1,0 +1,38 @@
+"""`export()`: a run folder fed, chunk by chunk, to recorders — what ``utilitor export`` does.
+
+The recorders are those a run feeds while it goes (:mod:`utilitor.recording`), so an export
+and a recording during the run write the same file; memory stays flat however long the run.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+from utilitor.recording import Recorder, RunFolder
+from utilitor.run import _progress_bar
+
+#: Seconds an export runs before it shows a progress bar.
+PROGRESS_AFTER = 1.0
+
+
+def export(folder: RunFolder, recorders: Sequence[Recorder], progress: bool = False) -> None:
+    """Feeds ``folder``'s timeline to each recorder: ``open``, ``write`` per chunk, ``close``.
+    With ``progress``, a bar (or plain lines off a terminal) once it has taken a second."""
+    folder.timeline  # noqa: B018 -- a missing timeline.csv is an error before any file is made
+    steps = max(1, int(folder.summary.get("steps") or 1))
+    for r in recorders:
+        r.open(folder.info)
+    start = time.perf_counter()
+    bar = None
+    done = 0
+    for chunk in folder.chunks():
+        for r in recorders:
+            r.write(chunk)
+        done += len(next(iter(chunk.robots.values()))["t"]) if chunk.robots else 0
+        if progress and bar is None and time.perf_counter() - start > PROGRESS_AFTER:
+            bar = _progress_bar(f"export {folder.path}", True)
+        if bar is not None:
+            bar(min(1.0, done / steps))
+    for r in recorders:
+        r.close(folder.summary)
