@@ -25,7 +25,7 @@ def _cli() -> str:
     return str(exe)
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def cli():
     """``cli(*args)`` runs the installed command and returns its exit code, stdout and stderr."""
 
@@ -35,6 +35,23 @@ def cli():
         return Result(p.returncode, p.stdout, p.stderr)
 
     return run
+
+
+@pytest.fixture(scope="session")
+def run_folder(cli, tmp_path_factory):
+    """``run_folder(*args)``: the folder ``utilitor run *args --out DIR --quiet`` wrote, run once a
+    session for the same arguments (treat it as read-only)."""
+    made: dict[tuple[str, ...], Path] = {}
+
+    def make(*args: str) -> Path:
+        if args not in made:
+            out = tmp_path_factory.mktemp("run")
+            r = cli("run", *args, "--out", out, "--quiet")
+            assert r.code == 0, r.err
+            made[args] = out
+        return made[args]
+
+    return make
 
 
 IVWAN_FILE = """\
