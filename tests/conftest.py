@@ -54,6 +54,17 @@ def run_folder(cli, tmp_path_factory):
     return make
 
 
+@pytest.fixture(scope="session")
+def errand_file(cli, tmp_path_factory) -> Path:
+    """The built-in errand with the robot's centre of mass 4 cm ahead of its axle (base_link ≠ G)."""
+    text = cli("show", "errand").out
+    robot = "      preset: pioneer-p3dx\n"
+    assert robot in text
+    path = tmp_path_factory.mktemp("scenario") / "errand.yaml"
+    path.write_text(text.replace(robot, robot + "      com_offset: 0.04\n"))
+    return path
+
+
 IVWAN_FILE = """\
 robot:
   name: test-ivwan

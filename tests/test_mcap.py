@@ -171,17 +171,6 @@ def cell(text: str) -> float:
     return math.nan if text == "" else float(text)
 
 
-@pytest.fixture(scope="module")
-def errand_file(cli, tmp_path_factory) -> Path:
-    """The built-in errand with the robot's centre of mass 4 cm ahead of its axle (base_link ≠ G)."""
-    text = cli("show", "errand").out
-    robot = "      preset: pioneer-p3dx\n"
-    assert robot in text
-    path = tmp_path_factory.mktemp("scenario") / "errand.yaml"
-    path.write_text(text.replace(robot, robot + "      com_offset: 0.04\n"))
-    return path
-
-
 @pytest.fixture(scope="module", params=["export", "recorded"])
 def errand(request, errand_file, run_folder, cli, tmp_path_factory):
     """The errand run, its summary, its run.mcap read back and the file's path: exported afterwards

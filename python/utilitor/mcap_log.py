@@ -72,7 +72,10 @@ PATH_POINTS = 1000
 #: Simulated seconds between two messages of a robot's path.
 PATH_PERIOD = 1.0
 #: Segments of a sonar cone's arc.
-CONE_SEGMENTS = 6
+CONE_SEGMENTS = 4
+#: A cone's triangles: the apex (point 0) and two neighbours on the arc.
+CONE_INDICES = [i for j in range(1, CONE_SEGMENTS + 1) for i in (0, j, j + 1)]
+ORIGIN = Point3()
 MOTOR_COLUMNS = ("u", "omega", "e_right", "e_left", "i_right", "i_left", "contact")
 DOFS = ("translate", "rotate")
 
@@ -190,6 +193,14 @@ class _Robot:
         self.spec = robot["spec"]
         self.com_offset = float(self.spec["com_offset"])
         self.sonars = frames.sonars(robot)
+        # Each cone's arc, of unit radius, across the sonar's field of view.
+        self._arcs = {
+            s["name"]: [
+                (math.cos(a), math.sin(a))
+                for a in np.linspace(-s["field_of_view"] / 2.0, s["field_of_view"] / 2.0, CONE_SEGMENTS + 1)
+            ]
+            for s in self.sonars
+        }
         self.odom = frames.frame(name, "odom")
         self.base_link = frames.frame(name, "base_link")
         self.pose = PoseInFrameChannel(frames.topic(name, "pose"), context=ctx)
@@ -277,7 +288,8 @@ class _Robot:
             self.log_path(t)
         self.rows += 1
         if self.sonars:
-            entities = [self._cone(t, s, cols[f"sonar.{s['name']}"][k]) for s in self.sonars]
+            stamp = _stamp(t)
+            entities = [self._cone(stamp, s, cols[f"sonar.{s['name']}"][k]) for s in self.sonars]
             self.cones.log(SceneUpdate(entities=entities), log_time=ns)
         for group in self.groups:
             group.log(t, cols, k)
@@ -293,7 +305,7 @@ class _Robot:
         entity = SceneEntity(timestamp=_stamp(t), frame_id=frames.MAP, id=f"{self.name}/path", lines=[line])
         self.path_channel.log(SceneUpdate(entities=[entity]), log_time=frames.nanoseconds(t))
 
-    def _cone(self, t: float, sonar: dict[str, Any], reading: float) -> SceneEntity:
+    def _cone(self, stamp: Timestamp, sonar: dict[str, Any], reading: float) -> SceneEntity:
         """A sonar's field of view as a fan in its own frame, as long as the reading: to
         ``max_range`` and faint without an echo, to ``min_range`` and red when too close."""
         if math.isfinite(reading):
@@ -302,16 +314,13 @@ class _Robot:
             length, color = float(sonar["max_range"]), CONE_NONE
         else:
             length, color = float(sonar["min_range"]), CONE_TOO_CLOSE
-        half = float(sonar["field_of_view"]) / 2.0
-        arc = np.linspace(-half, half, CONE_SEGMENTS + 1)
-        points = [Point3(), *(Point3(x=length * math.cos(a), y=length * math.sin(a)) for a in arc)]
-        indices = [i for j in range(1, CONE_SEGMENTS + 1) for i in (0, j, j + 1)]
+        points = [ORIGIN, *(Point3(x=length * c, y=length * s) for c, s in self._arcs[sonar["name"]])]
         return SceneEntity(
-            timestamp=_stamp(t),
+            timestamp=stamp,
             frame_id=frames.frame(self.name, f"sonar/{sonar['name']}"),
             id=f"{self.name}/sonar/{sonar['name']}",
             frame_locked=True,
-            triangles=[TriangleListPrimitive(points=points, color=color, indices=indices)],
+            triangles=[TriangleListPrimitive(points=points, color=color, indices=CONE_INDICES)],
         )
 
 
