@@ -16,6 +16,7 @@ import pytest
 import utilitor
 import yaml
 from mcap.reader import make_reader
+from utilitor import foxglove_layout
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -399,7 +400,8 @@ def test_export_writes_run_mcap_in_the_folder_by_default(run_folder, cli, tmp_pa
     shutil.copytree(run_folder("wander", "--duration", "5"), folder)
     r = cli("export", folder, "--mcap")
     assert r.code == 0, r.err
-    assert r.out == f"wrote {folder / 'run.mcap'}\n"
+    assert r.out.splitlines()[0] == f"wrote {folder / 'run.mcap'}"
+    assert r.out.splitlines()[1].startswith(f"wrote {folder / 'run.layout.json'} (import it in Foxglove")
     assert len(read_mcap(folder / "run.mcap")["/tf"]) == len(timeline(folder, "hobby"))
 
 
@@ -416,3 +418,29 @@ def test_export_errors_are_one_line_naming_the_file_and_the_fix(cli, tmp_path):
     assert r.code == 2 and r.err.count("\n") == 1
     assert r.err.startswith(f"error: {tmp_path / 'bare' / 'timeline.csv'}: missing") and "--record csv" in r.err
     assert not (tmp_path / "bare" / "run.mcap").exists()
+
+
+def test_the_documented_layout_is_the_errand_layout_and_names_topics_that_exist(errand):
+    _, summary, messages, path = errand
+    documented = json.loads((REPO / "docs" / "foxglove-layout.json").read_text())
+    # The built-in errand's robot: the same names, patterns and stimuli as the offset variant run here.
+    assert documented == foxglove_layout.layout(summary)
+    assert json.loads(path.with_suffix(".layout.json").read_text()) == documented
+    panels = documented["configById"]
+    for panel in panels.values():
+        for series in panel.get("paths", []):
+            topic, *fields = series["value"].split(".")
+            assert topic in messages, series["value"]
+            value = messages[topic][-1][2]
+            for f in fields:
+                value = value[f]
+            assert value is None or isinstance(value, (int, float, str)), series["value"]
+    for topic in panels["3D!world"]["topics"]:
+        assert topic in messages or topic == "/map", topic  # the errand has no occupancy map
+    assert panels["3D!world"]["followTf"] in {t["child_frame_id"] for t in messages["/tf"][0][2]["transforms"]}
+    assert panels["RosOut!events"]["topicToRender"] in messages
+
+    def panel_ids(node):
+        return [node] if isinstance(node, str) else panel_ids(node["first"]) + panel_ids(node["second"])
+
+    assert sorted(panel_ids(documented["layout"])) == sorted(panels)

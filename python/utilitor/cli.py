@@ -207,6 +207,8 @@ def _cmd_export(args: argparse.Namespace) -> int:
     if not args.quiet:
         for r in recorders:
             print(f"wrote {r.path}")
+            if isinstance(r, McapRecorder):
+                print(f"wrote {r.layout} (import it in Foxglove: Layouts, Import from file)")
     return 0
 
 

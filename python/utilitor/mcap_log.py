@@ -17,8 +17,9 @@ from 0. Frames follow :mod:`utilitor.frames`. The topics (docs/viewing.md has th
   and ``utility``, null while inactive), ``/R/behaviour`` (``script``, ``packet``).
 - ``/log``: every event as a ``foxglove.Log`` whose ``name`` is the robot.
 
-``summary.json`` is attached when the run ends. Nothing kept between chunks grows with the run:
-a robot's path is thinned by halves as it grows (:class:`Path`).
+``summary.json`` is attached when the run ends; the Foxglove layout for the run
+(:mod:`utilitor.foxglove_layout`) is written beside the file as ``run.layout.json``. Nothing kept
+between chunks grows with the run: a robot's path is thinned by halves as it grows (:class:`Path`).
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ from foxglove.messages import (
     Vector3,
 )
 
-from utilitor import frames
+from utilitor import foxglove_layout, frames
 from utilitor.moving import Tracks, disc
 from utilitor.recording import Chunk, RunInfo
 
@@ -371,10 +372,13 @@ class McapRecorder:
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
         self.path = FilePath(path)
+        #: The Foxglove layout for the run, written beside the file (``run.layout.json``).
+        self.layout = self.path.with_suffix(".layout.json")
 
     def open(self, info: RunInfo) -> None:
         """Creates the file (and its folder; a file there is replaced) and writes what holds from t = 0."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
+        foxglove_layout.write(info.summary, self.layout)
         self._ctx = foxglove.Context()
         self._writer = foxglove.open_mcap(self.path, allow_overwrite=True, context=self._ctx)
         world = info.world
