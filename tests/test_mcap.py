@@ -16,7 +16,9 @@ import pytest
 import utilitor
 import yaml
 from mcap.reader import make_reader
-from utilitor import foxglove_layout
+from utilitor import export, foxglove_layout
+from utilitor.mcap_log import McapRecorder
+from utilitor.recording import RunFolder
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -444,3 +446,14 @@ def test_the_documented_layout_is_the_errand_layout_and_names_topics_that_exist(
         return [node] if isinstance(node, str) else panel_ids(node["first"]) + panel_ids(node["second"])
 
     assert sorted(panel_ids(documented["layout"])) == sorted(panels)
+
+
+def test_an_export_past_a_second_shows_progress(run_folder, tmp_path, monkeypatch, capsys):
+    folder = RunFolder(run_folder("errand", "--duration", "5"))
+    export.export(folder, [McapRecorder(tmp_path / "quiet.mcap")], progress=False)
+    assert capsys.readouterr().err == ""
+    monkeypatch.setattr(export, "PROGRESS_AFTER", 0.0)  # as if each chunk took more than a second
+    export.export(folder, [McapRecorder(tmp_path / "shown.mcap")], progress=True)
+    lines = capsys.readouterr().err.splitlines()  # not a terminal: a few plain lines
+    assert lines and all(line.startswith(f"export {folder.path}: ") and line.endswith(" %") for line in lines)
+    assert lines[-1] == f"export {folder.path}: 100 %"
