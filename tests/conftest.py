@@ -27,7 +27,7 @@ def _cli() -> str:
     return str(exe)
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def cli():
     """``cli(*args)`` runs the installed command and returns its exit code, stdout and stderr."""
 
@@ -37,6 +37,34 @@ def cli():
         return Result(p.returncode, p.stdout, p.stderr)
 
     return run
+
+
+@pytest.fixture(scope="session")
+def run_folder(cli, tmp_path_factory):
+    """``run_folder(*args)``: the folder ``utilitor run *args --out DIR --quiet`` wrote, run once a
+    session for the same arguments (treat it as read-only)."""
+    made: dict[tuple[str, ...], Path] = {}
+
+    def make(*args: str) -> Path:
+        if args not in made:
+            out = tmp_path_factory.mktemp("run")
+            r = cli("run", *args, "--out", out, "--quiet")
+            assert r.code == 0, r.err
+            made[args] = out
+        return made[args]
+
+    return make
+
+
+@pytest.fixture(scope="session")
+def errand_file(cli, tmp_path_factory) -> Path:
+    """The built-in errand with the robot's centre of mass 4 cm ahead of its axle (base_link ≠ G)."""
+    text = cli("show", "errand").out
+    robot = "      preset: pioneer-p3dx\n"
+    assert robot in text
+    path = tmp_path_factory.mktemp("scenario") / "errand.yaml"
+    path.write_text(text.replace(robot, robot + "      com_offset: 0.04\n"))
+    return path
 
 
 IVWAN_FILE = """\
