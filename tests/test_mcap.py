@@ -16,7 +16,7 @@ import pytest
 import utilitor
 import yaml
 from mcap.reader import make_reader
-from utilitor import export, foxglove_layout
+from utilitor import export, foxglove_layout, progress
 from utilitor.mcap_log import McapRecorder
 from utilitor.recording import RunFolder
 
@@ -452,7 +452,7 @@ def test_an_export_past_a_second_shows_progress(run_folder, tmp_path, monkeypatc
     folder = RunFolder(run_folder("errand", "--duration", "5"))
     export.export(folder, [McapRecorder(tmp_path / "quiet.mcap")], progress=False)
     assert capsys.readouterr().err == ""
-    monkeypatch.setattr(export, "PROGRESS_AFTER", 0.0)  # as if each chunk took more than a second
+    monkeypatch.setattr(progress, "AFTER", 0.0)  # as if each chunk took more than a second
     export.export(folder, [McapRecorder(tmp_path / "shown.mcap")], progress=True)
     lines = capsys.readouterr().err.splitlines()  # not a terminal: a few plain lines
     assert lines and all(line.startswith(f"export {folder.path}: ") and line.endswith(" %") for line in lines)

@@ -142,12 +142,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
         robots=args.robots,
         record=recording,
         out=out,
-        formats=(args.record,) if recording else (),
+        formats={"csv": ("csv",), "mcap": ("csv", "mcap"), "none": ()}[args.record],
         keep=PICTURE_ROWS,
     )
     written = [out / "summary.json", out / "world.json"]
     if recording:
-        written.append(out / ("timeline.csv" if args.record == "csv" else "run.mcap"))
+        written.append(out / "timeline.csv")
+    if args.record == "mcap":
+        written += [out / "run.mcap", out / "run.layout.json"]
     try:
         if recording:
             written.append(plot.run_path(result, out / "path.png"))
@@ -395,9 +397,10 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--threads", type=int, metavar="N", help="threads to step the robots on (default: all cores)")
     r.add_argument(
         "--record",
-        choices=("csv", "none"),
+        choices=("csv", "mcap", "none"),
         default="csv",
-        help="csv: timeline.csv and pictures (default); none: summary.json only",
+        help="csv: timeline.csv and pictures (default); mcap: also run.mcap for Foxglove; "
+        "none: summary.json and world.json only",
     )
     r.add_argument("--quiet", action="store_true", help="no progress bar, print nothing on success")
     r.set_defaults(run=_cmd_run)

@@ -6,14 +6,10 @@ and a recording during the run write the same file; memory stays flat however lo
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 
+from utilitor.progress import progress_bar
 from utilitor.recording import Recorder, RunFolder
-from utilitor.run import _progress_bar
-
-#: Seconds an export runs before it shows a progress bar.
-PROGRESS_AFTER = 1.0
 
 
 def export(folder: RunFolder, recorders: Sequence[Recorder], progress: bool = False) -> None:
@@ -23,16 +19,13 @@ def export(folder: RunFolder, recorders: Sequence[Recorder], progress: bool = Fa
     steps = max(1, int(folder.summary.get("steps") or 1))
     for r in recorders:
         r.open(folder.info)
-    start = time.perf_counter()
-    bar = None
+    bar = progress_bar(f"export {folder.path}", progress)
     done = 0
     for chunk in folder.chunks():
         for r in recorders:
             r.write(chunk)
         done += len(next(iter(chunk.robots.values()))["t"]) if chunk.robots else 0
-        if progress and bar is None and time.perf_counter() - start > PROGRESS_AFTER:
-            bar = _progress_bar(f"export {folder.path}", True)
         if bar is not None:
-            bar(min(1.0, done / steps))
+            bar(done / steps)
     for r in recorders:
         r.close(folder.summary)

@@ -125,16 +125,22 @@ class TimelineCsv:
 
 class Keep:
     """Keeps the rows in memory: all of them, or at most about ``max_rows`` per robot (every
-    k-th instant, k fixed from ``steps`` up front, the last instant always kept)."""
+    k-th instant, k fixed from ``steps`` up front, the last instant always kept), in arrays
+    sized once at the start."""
 
     def __init__(self, steps: int, max_rows: int | None = None) -> None:
         self.stride = 1 if max_rows is None else max(1, math.ceil(steps / max_rows))
         self.steps = steps
-        self._parts: dict[str, list[dict[str, np.ndarray]]] = {}
+        self._rows: dict[str, dict[str, np.ndarray]] = {}
+        self._kept = 0
         self._seen = 0
 
     def open(self, info: RunInfo) -> None:
-        self._parts = {name: [] for name in info.robots}
+        size = math.ceil(self.steps / self.stride) + 1
+        self._rows = {
+            name: {c: np.empty(size, dtype=object) if c in NAME_COLUMNS else np.empty(size) for c in info.columns(name)}
+            for name in info.robots
+        }
 
     def write(self, chunk: Chunk) -> None:
         n = len(next(iter(chunk.robots.values()))["t"]) if chunk.robots else 0
@@ -142,20 +148,17 @@ class Keep:
         pick = np.flatnonzero((k % self.stride == 0) | (k == self.steps - 1))
         self._seen += n
         for name, cols in chunk.robots.items():
-            self._parts[name].append({c: v[pick] for c, v in cols.items()})
+            for c, v in cols.items():
+                self._rows[name][c][self._kept : self._kept + len(pick)] = v[pick]
+        self._kept += len(pick)
 
     def close(self, summary: dict[str, Any]) -> None:
         pass
 
     def columns(self, robot: str, order: list[str]) -> dict[str, np.ndarray]:
         """``robot``'s kept rows, one array per column of ``order``."""
-        parts = self._parts.get(robot, [])
-        return {
-            c: np.concatenate([p[c] for p in parts])
-            if parts
-            else np.array([], dtype=object if c in NAME_COLUMNS else float)
-            for c in order
-        }
+        rows = self._rows.get(robot, {})
+        return {c: rows[c][: self._kept] for c in order if c in rows}
 
 
 def named(cols: dict[str, np.ndarray], scripts: list[str], packets: list[str]) -> dict[str, np.ndarray]:

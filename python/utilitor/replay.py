@@ -15,13 +15,12 @@ from __future__ import annotations
 
 import json
 import os
-import time
 from pathlib import Path
 
 from utilitor import viewer
 from utilitor.errors import UtilitorError
+from utilitor.progress import progress_bar
 from utilitor.recording import Keep, RunFolder
-from utilitor.run import _progress_bar
 
 #: Numbers embedded in a replay, at most (about 7 bytes each: a page of some 15 MB).
 CELL_BUDGET = 2_000_000
@@ -43,7 +42,7 @@ def replay(
     keep = Keep(steps, max(2, CELL_BUDGET // (len(robots) * widest)))
     keep.open(run.info)
     events: list[tuple[str, float, str, str]] = []
-    bar = _AfterASecond(f"replay {run.summary['scenario']}", progress)
+    bar = progress_bar(f"replay {run.summary['scenario']}", progress) or (lambda _: None)
     done = 0
     for chunk in run.chunks(rows=CHUNK_ROWS):
         keep.write(chunk)
@@ -73,18 +72,3 @@ def replay(
         raise UtilitorError(f"error: {path}: cannot write the replay: {e.strerror or e}") from None
     bar(1.0)
     return path, keep.stride
-
-
-class _AfterASecond:
-    """Feeds :func:`utilitor.run._progress_bar` once a second has gone by: quick work shows none."""
-
-    def __init__(self, label: str, enabled: bool) -> None:
-        self.label, self.enabled = label, enabled
-        self.start = time.perf_counter()
-        self.bar = None
-
-    def __call__(self, fraction: float) -> None:
-        if self.bar is None and self.enabled and time.perf_counter() - self.start > 1.0:
-            self.bar = _progress_bar(self.label, True)
-        if self.bar is not None:
-            self.bar(min(1.0, fraction))

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import os
-import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -23,6 +22,7 @@ import numpy as np
 
 from utilitor import _core
 from utilitor.errors import UtilitorError
+from utilitor.progress import progress_bar
 from utilitor.recording import Chunk, Keep, Recorder, RunFolder, RunInfo, TimelineCsv
 from utilitor.world import World
 
@@ -181,33 +181,6 @@ def _no_inf(o: Any) -> Any:
     raise TypeError(f"not JSON: {o!r}")
 
 
-def _progress_bar(label: str, enabled: bool):
-    """A progress callback: a bar on a terminal, a few plain lines otherwise, nothing when quiet."""
-    if not enabled:
-        return None
-    if sys.stderr.isatty():
-        from tqdm import tqdm
-
-        bar = tqdm(total=100, desc=label, unit="%", leave=False, file=sys.stderr)
-
-        def update(fraction: float) -> None:
-            bar.n = round(100 * fraction)
-            bar.refresh()
-            if fraction >= 1.0:
-                bar.close()
-
-        return update
-    last = [-1]
-
-    def plain(fraction: float) -> None:
-        step = int(fraction * 4)
-        if step > last[0]:
-            last[0] = step
-            print(f"{label}: {round(100 * fraction)} %", file=sys.stderr)
-
-    return plain
-
-
 #: Rows of all robots handed to the recorders at a time, at most (a chunk's memory).
 CHUNK_ROWS = 100_000
 #: Control periods per chunk, at most.
@@ -273,7 +246,7 @@ def run(
         recorders.append(kept)
     for r in recorders:
         r.open(info)
-    bar = _progress_bar(f"run {sim.scenario.meta['name']}", progress)
+    bar = progress_bar(f"run {sim.scenario.meta['name']}", progress, after=0.0)
     per_chunk = max(1, min(CHUNK_STEPS, CHUNK_ROWS // max(n, 1)))
     start = time.perf_counter()
     stepping = 0.0
