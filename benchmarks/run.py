@@ -3,6 +3,7 @@ records robot-steps per second of the stepping loop (median of 3) and peak RSS.
 
     python benchmarks/run.py                 # N = 1, 10, 100, 1000, 10000; 1000 steps
     python benchmarks/run.py --quick         # N = 10, 100 steps: keeps the harness working (CI)
+    python benchmarks/run.py --ns 1000 --simulators utilitor-full enki   # some rows again
 
 Writes benchmarks/results/<date>-<host>.json, the table in benchmarks/RESULTS.md and
 benchmarks/results/<date>-<host>.png (log-log robot-steps/s against N).
@@ -33,10 +34,19 @@ ENV = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
 
 SIMULATORS = {
     "utilitor-bsa": "utilitor: the rule as BSA patterns, RK4 voltage model at dt = T/2, 8 one-ray sonars",
+    "utilitor-bsa-3ray": "utilitor: as utilitor-bsa with Enki's sensor layout, 8 sonars of 3 rays over ±15°",
     "utilitor-full": "utilitor: IVWAN-like, RK4 voltage model at dt = 1 ms, 8 sonars of 5-ray 15° cones",
     "numpy": "NumPy + SciPy k-d tree, unicycle kinematics, 8 one-ray sensors (the write-it-yourself baseline)",
     "enki": "Enki (Debian libenki-dev) through its C++ API: 8 IR sensors of 3 rays over ±15°, its own physics",
     "irsim": "IR-SIM (ir-sim on PyPI), headless, a 2D LiDAR of 9 beams every 45°; at most 20 000 robot-steps a run",
+}
+
+
+#: Each utilitor row's sensors and RK4 step: (rays per sonar, field of view rad, dt s).
+UTILITOR_LAYOUTS = {
+    "utilitor-bsa": (1, 0.01, 0.025),
+    "utilitor-bsa-3ray": (3, 0.5236, 0.025),
+    "utilitor-full": (5, 0.2618, 0.001),
 }
 
 
@@ -86,10 +96,10 @@ def measure(sim: str, n: int, steps: int) -> dict:
         import utilitor
         from workload import PERIOD, scenario_yaml
 
-        cone = sim == "utilitor-full"
+        rays, field_of_view, dt = UTILITOR_LAYOUTS[sim]
         with tempfile.TemporaryDirectory() as d:
             f = Path(d) / "bench.yaml"
-            f.write_text(scenario_yaml(n, cone=cone, dt=0.001 if cone else PERIOD / 2))
+            f.write_text(scenario_yaml(n, rays, field_of_view, dt))
             sc = utilitor.Scenario.load(f)
         sim = utilitor.Simulation.from_scenario(sc, duration=steps * PERIOD)  # placement happens here
         start = time.perf_counter()
@@ -104,6 +114,9 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="N = 10, 100 steps, one repeat")
     parser.add_argument("--ns", type=int, nargs="+", default=[1, 10, 100, 1000, 10000])
     parser.add_argument("--steps", type=int, default=1000)
+    parser.add_argument(
+        "--simulators", nargs="+", choices=list(SIMULATORS), default=list(SIMULATORS), help="a subset (default: all)"
+    )
     parser.add_argument("--one", nargs=3, metavar=("SIM", "N", "STEPS"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:
@@ -112,7 +125,7 @@ def main() -> None:
     ns, steps, repeats = ([10], 100, 1) if args.quick else (args.ns, args.steps, 3)
     rows = []
     for n in ns:
-        for sim in SIMULATORS:
+        for sim in args.simulators:
             if n > 1000 and not sim.startswith("utilitor"):
                 continue  # the peers' arenas are the fixed 20 × 20 m (and Enki's, IR-SIM's cost grows as N²)
             runs = []

@@ -39,16 +39,17 @@ def obstacles(seed: int = 7) -> tuple[list[tuple[float, float, float]], list[tup
     return circles, boxes
 
 
-def scenario_yaml(n: int, cone: bool, dt: float) -> str:
-    """The workload as a utilitor scenario: the rule written as BSA patterns. Beyond N = 1000 the
-    arena and the obstacles' positions scale by ``half_side(n)/ARENA``."""
+def scenario_yaml(n: int, rays: int, field_of_view: float, dt: float) -> str:
+    """The workload as a utilitor scenario: the rule written as BSA patterns, 8 sonars of ``rays``
+    rays over ``field_of_view`` rad. Beyond N = 1000 the arena and the obstacles' positions scale
+    by ``half_side(n)/ARENA``."""
     k = half_side(n) / ARENA
     circles, boxes = obstacles()
     circles = [(x * k, y * k, r) for x, y, r in circles]
     boxes = [(x * k, y * k, a) for x, y, a in boxes]
     arena = half_side(n)
-    rays = "rays: 5, field_of_view: 0.2618" if cone else "rays: 1, field_of_view: 0.01"
-    sensors = f"{{name: r, type: sonar_array, array: ring-8, {rays}, min_range: 0.01, max_range: 3.0}}"
+    cone = f"rays: {rays}, field_of_view: {field_of_view}"
+    sensors = f"{{name: r, type: sonar_array, array: ring-8, {cone}, min_range: 0.01, max_range: 3.0}}"
     c = ", ".join(f"{{center: [{x:.4f}, {y:.4f}], radius: {r}}}" for x, y, r in circles)
     b = ", ".join(f"{{center: [{x:.4f}, {y:.4f}], size: [0.6, 0.6], yaw: {a:.4f}}}" for x, y, a in boxes)
     return f"""\
