@@ -66,10 +66,15 @@ impl Vec2 {
 
     /// Rotated by `a` rad counter-clockwise.
     pub fn rotated(self, a: f64) -> Vec2 {
-        let (s, c) = a.sin_cos();
+        self.turned(Vec2::from_angle(a))
+    }
+
+    /// This vector rotated by the angle of the unit vector `u` = (cos a, sin a).
+    #[inline]
+    pub fn turned(self, u: Vec2) -> Vec2 {
         Vec2 {
-            x: c * self.x - s * self.y,
-            y: s * self.x + c * self.y,
+            x: u.x * self.x - u.y * self.y,
+            y: u.y * self.x + u.x * self.y,
         }
     }
 

@@ -19,7 +19,7 @@ use serde::Deserialize;
 use super::rng::Stream;
 use super::sonar_model;
 use super::Scene;
-use crate::math::Pose;
+use crate::math::{Pose, Vec2};
 use crate::scenario::{Check, FieldPath, Issue, Validate};
 use crate::world::Ray;
 
@@ -169,8 +169,9 @@ pub struct Sonar {
     pub spec: SonarSpec,
     /// Mounting pose in `base_link`.
     pub mount: Pose,
-    /// Ray directions relative to the axis, rad.
-    pub ray_angles: Vec<f64>,
+    /// Each ray's direction in `base_link` (the mount's yaw and the ray's angle off the axis),
+    /// a unit vector: a ping turns them by the robot's heading, no trigonometry per ray.
+    pub ray_dirs: Vec<Vec2>,
     /// G, the number of firing groups of the robot's sonars.
     pub groups: u32,
 }
@@ -179,18 +180,19 @@ impl Sonar {
     /// A sonar from its spec; `groups` is the robot's number of firing groups.
     pub fn new(spec: SonarSpec, groups: u32) -> Self {
         let n = spec.rays as usize;
-        let ray_angles = (0..n)
+        let ray_dirs = (0..n)
             .map(|i| {
-                if n == 1 {
+                let off_axis = if n == 1 {
                     0.0
                 } else {
                     spec.field_of_view * (i as f64 / (n - 1) as f64 - 0.5)
-                }
+                };
+                Vec2::from_angle(spec.yaw + off_axis)
             })
             .collect();
         Sonar {
             mount: Pose::new(spec.x, spec.y, spec.yaw),
-            ray_angles,
+            ray_dirs,
             groups: groups.max(1),
             spec,
         }
@@ -220,9 +222,13 @@ impl Sonar {
     /// Each ray of the cone from `base` (the pose of `base_link`): where it goes, what it hits
     /// within `max_range`, and whether that surface echoes (incidence ≤ `critical_angle`).
     pub fn trace<'a>(&'a self, scene: &'a Scene<'_>, base: Pose) -> impl Iterator<Item = RayTrace> + 'a {
-        let pose = base.compose(self.mount);
-        self.ray_angles.iter().map(move |a| {
-            let ray = Ray::new(pose.position.x, pose.position.y, pose.yaw + a);
+        let heading = Vec2::from_angle(base.yaw);
+        let origin = base.position + self.mount.position.turned(heading);
+        self.ray_dirs.iter().map(move |d| {
+            let ray = Ray {
+                origin,
+                dir: d.turned(heading),
+            };
             let hit = scene.world.raycast(&ray, self.spec.max_range, scene.t, scene.bodies);
             RayTrace {
                 ray,

@@ -35,9 +35,20 @@ pub fn resolve(
     let Some(k) = (1..=n).find(|&k| touches(world, t, bodies, at(k as f64 / n as f64), radius)) else {
         return (after, false);
     };
-    // The contact lies between samples k − 1 (free) and k (touching).
+    // The contact lies between samples k − 1 (free) and k (touching). A body pressed on an
+    // obstacle meets it again within a micrometre: gallop from the free end (1 µm, 2, 4 …) before
+    // bisecting, so a robot in contact costs one or two tests a step, not twenty.
     let (mut free, mut hit) = ((k - 1) as f64 / n as f64, k as f64 / n as f64);
     let length = (b1 - b0).norm();
+    let mut stride = 1e-6 / length;
+    while free + stride < hit {
+        if touches(world, t, bodies, at(free + stride), radius) {
+            hit = free + stride;
+            break;
+        }
+        free += stride;
+        stride *= 2.0;
+    }
     while (hit - free) * length > 1e-6 {
         let mid = 0.5 * (free + hit);
         if touches(world, t, bodies, at(mid), radius) {
