@@ -205,3 +205,17 @@ def test_drive_in_a_world_counts_collisions(cli, tmp_path):
         tmp_path / "o2",
     )
     assert r.code == 2 and "overlaps an obstacle" in r.err
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["run", "errand", "--robots", "0"], "--robots: must be at least 1, got 0"),
+        (["run", "errand", "--threads", "-2"], "--threads: must be at least 1, got -2"),
+        (["serve", "errand", "--port", "99999"], "--port: a port is 0…65535"),
+        (["run", "nosuch"], "nosuch: no such file, and no built-in scenario of that name"),
+    ],
+)
+def test_bad_numbers_and_names_are_one_line_errors(cli, args, message):
+    r = cli(*args)
+    assert r.code == 2 and message in r.err and len(r.err.strip().splitlines()) == 1, r.err

@@ -104,3 +104,53 @@ def test_a_missing_or_damaged_folder_is_a_clear_error(streamed, tmp_path, cli):
     (bad / "summary.json").write_text("{")
     with pytest.raises(UtilitorError, match=r"summary\.json: not valid JSON"):
         utilitor.RunFolder(bad)
+
+
+def test_a_run_into_a_used_folder_replaces_what_the_last_run_left(tmp_path, cli):
+    out = tmp_path / "o"
+    assert cli("run", "errand", "--duration", "2", "--record", "mcap", "--out", out, "--quiet").code == 0
+    (out / "notes.txt").write_text("mine")
+    assert (out / "run.mcap").exists() and (out / "timeline.csv").exists() and list(out.glob("phasors*.png"))
+    r = cli("run", "errand", "--duration", "1", "--record", "none", "--out", out, "--quiet")
+    assert r.code == 0, r.err
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "summary.json", "world.json"]
+
+
+def _damaged(out, tmp_path, edit):
+    bad = tmp_path / "bad"
+    bad.mkdir(exist_ok=True)
+    for name in ("summary.json", "world.json"):
+        (bad / name).write_bytes((out / name).read_bytes())
+    lines = (out / "timeline.csv").read_text().splitlines()
+    (bad / "timeline.csv").write_text("\n".join(edit(lines)) + "\n")
+    return bad
+
+
+def test_damaged_cells_headers_and_cut_files_are_clear_errors(streamed, tmp_path):
+    _, out = streamed
+
+    def cell(lines):
+        row = lines[10].split(",")
+        row[2] = "abc"
+        return [*lines[:10], ",".join(row), *lines[11:]]
+
+    for edit, message in [
+        (cell, r"robot 'ivwan' at t = 0\.45: x = 'abc' is not a number"),
+        (lambda lines: [lines[0].replace(",x,", ",X,"), *lines[1:]], r"line 1: no column 'x' of robot 'ivwan'"),
+        (lambda lines: lines[:100], r"line 100: 99 instants, where summary\.json says 161"),
+        (lambda lines: [*lines, lines[-1].replace(",8.0,", ",8.05,", 1)], r"more than the 161 instants"),
+    ]:
+        with pytest.raises(UtilitorError, match=message):
+            list(utilitor.RunFolder(_damaged(out, tmp_path, edit)).chunks())
+
+
+def test_a_failed_export_leaves_what_was_there(streamed, tmp_path, cli):
+    _, out = streamed
+    bad = _damaged(out, tmp_path, lambda lines: lines[:120])
+    (bad / "run.mcap").write_bytes(b"an earlier export")
+    r = cli("export", bad, "--mcap", "--rosbag2", tmp_path / "bag", "--quiet")
+    assert r.code == 2 and "119 instants" in r.err
+    assert (bad / "run.mcap").read_bytes() == b"an earlier export"
+    assert not (tmp_path / "bag").exists() and not list(bad.glob(".*partial*"))
+    assert cli("export", out, "--mcap", tmp_path / "good.mcap", "--quiet").code == 0
+    assert (tmp_path / "good.mcap").stat().st_size > 10_000 and (tmp_path / "good.layout.json").exists()

@@ -7,6 +7,7 @@ stderr and exits with status 2; a traceback is a bug.
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -28,6 +29,26 @@ def _positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number, got '{text}'") from None
     if not value > 0 or value == float("inf"):
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got '{text}'") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {text}")
+    return value
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a port number, got '{text}'") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"a port is 0…65535 (0: any free one), got {text}")
     return value
 
 
@@ -173,8 +194,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
             print(f"… and {len(result.robots) - 10} more robots (see summary.json)")
         perf = result.performance
         print(
-            f"{perf['robots']} robots × {perf['steps']} steps in {perf['wall_s']:.2f} s: "
-            f"{perf['robot_steps_per_s']:.0f} robot-steps/s on {perf['threads']} threads"
+            f"{perf['robots']} robots × {perf['steps']} steps: {perf['robot_steps_per_s']:.0f} robot-steps/s "
+            f"on {perf['threads']} threads ({perf['step_s']:.2f} s stepping, {perf['wall_s']:.2f} s with recording)"
         )
         for p in written:
             print(f"wrote {p}")
@@ -193,24 +214,39 @@ def _cmd_export(args: argparse.Namespace) -> int:
         raise UtilitorError("error: export: name what to write: --mcap [OUT] and/or --rosbag2 OUT")
     folder = RunFolder(args.folder)
     recorders: list[McapRecorder | Rosbag2Recorder] = []
+    # Each file is written under a hidden name and put in place only when the export succeeds: a
+    # failed export leaves what was there before, and no half-written log.
+    moves: list[tuple[Path, Path]] = []
     if args.mcap is not None:
-        recorders.append(McapRecorder(args.mcap or folder.path / "run.mcap"))
+        final = Path(args.mcap or folder.path / "run.mcap")
+        mcap = McapRecorder(final.with_name(f".{final.name}.partial"))
+        recorders.append(mcap)
+        moves += [(mcap.path, final), (mcap.layout, final.with_suffix(".layout.json"))]
     if args.rosbag2 is not None:
         if Path(args.rosbag2).exists():
             raise UtilitorError(f"error: --rosbag2 {args.rosbag2}: exists already; name a new folder for the bag")
         recorders.append(Rosbag2Recorder(args.rosbag2))
     try:
         export(folder, recorders, progress=not args.quiet)
-    except OSError as e:
-        where = e.filename or " and ".join(str(r.path) for r in recorders)
-        raise UtilitorError(f"error: {where}: cannot write the export: {e.strerror or e}") from None
-    except WriterError as e:
-        raise UtilitorError(f"error: --rosbag2 {args.rosbag2}: cannot write the bag: {e}") from None
+        for staged, final in moves:
+            staged.replace(final)
+    except BaseException as failure:
+        for staged, _ in moves:
+            staged.unlink(missing_ok=True)
+        if args.rosbag2 is not None:
+            shutil.rmtree(args.rosbag2, ignore_errors=True)
+        if isinstance(failure, OSError):
+            where = failure.filename or " and ".join(str(r.path) for r in recorders)
+            raise UtilitorError(f"error: {where}: cannot write the export: {failure.strerror or failure}") from None
+        if isinstance(failure, WriterError):
+            raise UtilitorError(f"error: --rosbag2 {args.rosbag2}: cannot write the bag: {failure}") from None
+        raise
     if not args.quiet:
-        for r in recorders:
-            print(f"wrote {r.path}")
-            if isinstance(r, McapRecorder):
-                print(f"wrote {r.layout} (import it in Foxglove: Layouts, Import from file)")
+        for _, final in moves[:1]:
+            print(f"wrote {final}")
+            print(f"wrote {final.with_suffix('.layout.json')} (import it in Foxglove: Layouts, Import from file)")
+        if args.rosbag2 is not None:
+            print(f"wrote {args.rosbag2}")
     return 0
 
 
@@ -393,8 +429,8 @@ def _parser() -> argparse.ArgumentParser:
         "--duration", type=_positive_float, metavar="S", help="seconds to simulate (default: the scenario's)"
     )
     r.add_argument("--phasors-at", type=float, nargs="+", metavar="T", help="times of the phasor pictures")
-    r.add_argument("--robots", type=int, metavar="N", help="N copies of the first robot at random free poses")
-    r.add_argument("--threads", type=int, metavar="N", help="threads to step the robots on (default: all cores)")
+    r.add_argument("--robots", type=_count, metavar="N", help="N copies of the first robot at random free poses")
+    r.add_argument("--threads", type=_count, metavar="N", help="threads to step the robots on (default: all cores)")
     r.add_argument(
         "--record",
         choices=("csv", "mcap", "none"),
@@ -445,7 +481,7 @@ def _parser() -> argparse.ArgumentParser:
         "S steps, shift+R resets.",
     )
     sv.add_argument("scenario", nargs="?", default="builtin:wander", metavar="SCENARIO", help="default wander")
-    sv.add_argument("--port", type=int, default=8765, metavar="N", help="port (default 8765; 0: any free one)")
+    sv.add_argument("--port", type=_port, default=8765, metavar="N", help="port (default 8765; 0: any free one)")
     sv.add_argument(
         "--host",
         default="127.0.0.1",

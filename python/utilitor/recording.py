@@ -25,6 +25,28 @@ from utilitor.errors import UtilitorError
 #: Columns that hold names, not numbers.
 NAME_COLUMNS = ("script", "packet")
 
+#: What a run writes into its folder (and replaces when run again into it), as glob patterns.
+OUTPUTS = (
+    "summary.json",
+    "world.json",
+    "timeline.csv",
+    "run.mcap",
+    "run.layout.json",
+    "replay.html",
+    "path.png",
+    "patterns*.png",
+    "timeline*.png",
+    "phasors*.png",
+)
+
+
+def clear(folder: Path) -> None:
+    """Removes what an earlier run left in ``folder`` (:data:`OUTPUTS`, nothing else), so a run
+    folder never mixes two runs."""
+    for pattern in OUTPUTS:
+        for path in folder.glob(pattern):
+            path.unlink()
+
 
 @dataclass
 class Chunk:
@@ -258,8 +280,18 @@ class RunFolder:
             if header is None or header[:2] != ["robot", "t"]:
                 raise UtilitorError(f"error: {self.timeline}: line 1: not a utilitor timeline (expected robot,t,…)")
             position = {c: k for k, c in enumerate(header)}
+            for name in self.robots:
+                missing = [c for c in self.info.columns(name) if c not in position]
+                if missing:
+                    raise UtilitorError(
+                        f"error: {self.timeline}: line 1: no column '{missing[0]}' of robot '{name}' "
+                        "(summary.json lists it); the folder mixes two runs or the file was edited: "
+                        "rerun `utilitor run`"
+                    )
             pending: dict[str, list[list[str]]] = {name: [] for name in self.robots}
             instants = 0
+            seen = 0
+            steps = int(self.summary.get("steps", 0))
             last_t: float | None = None
             done_events = 0
             for line_no, row in enumerate(reader, start=2):
@@ -276,6 +308,9 @@ class RunFolder:
                         "the file is damaged (rerun `utilitor run`)"
                     ) from None
                 if t != last_t:
+                    seen += 1
+                    if seen > steps:
+                        raise self._mixed(line_no, f"more than the {steps} instants summary.json says")
                     if instants == rows:
                         chunk, done_events = self._chunk(pending, position, events, done_events, last_t)
                         yield chunk
@@ -284,8 +319,16 @@ class RunFolder:
                     instants += 1
                     last_t = t
                 pending[row[0]].append(row)
+            if seen != steps:
+                raise self._mixed(line_no if seen else 1, f"{seen} instants, where summary.json says {steps}")
             if instants:
                 yield self._chunk(pending, position, events, done_events, None)[0]
+
+    def _mixed(self, line: int, what: str) -> UtilitorError:
+        return UtilitorError(
+            f"error: {self.timeline}: line {line}: {what}; the folder mixes two runs or the file was cut: "
+            "rerun `utilitor run`"
+        )
 
     def _chunk(self, pending, position, events, done_events, last_t) -> tuple[Chunk, int]:
         robots = {}
@@ -296,9 +339,24 @@ class RunFolder:
                 if c in NAME_COLUMNS:
                     cols[c] = np.array([line[k] for line in lines], dtype=object)
                 else:
-                    cols[c] = np.array([float(line[k]) if line[k] else math.nan for line in lines])
+                    try:
+                        cols[c] = np.array([float(line[k]) if line[k] else math.nan for line in lines])
+                    except ValueError:
+                        bad = next(line for line in lines if line[k] and not _is_number(line[k]))
+                        raise UtilitorError(
+                            f"error: {self.timeline}: robot '{name}' at t = {bad[1]}: {c} = '{bad[k]}' is not a "
+                            "number; the file is damaged (rerun `utilitor run`)"
+                        ) from None
             robots[name] = cols
         end = len(events)
         if last_t is not None:
             end = next((j for j in range(done_events, len(events)) if events[j][1] > last_t), end)
         return Chunk(robots, events[done_events:end]), end
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True

@@ -23,7 +23,7 @@ import numpy as np
 from utilitor import _core
 from utilitor.errors import UtilitorError
 from utilitor.progress import progress_bar
-from utilitor.recording import Chunk, Keep, Recorder, RunFolder, RunInfo, TimelineCsv
+from utilitor.recording import Chunk, Keep, Recorder, RunFolder, RunInfo, TimelineCsv, clear
 from utilitor.world import World
 
 
@@ -54,7 +54,15 @@ class Scenario:
     def load(cls, path: str | os.PathLike[str]) -> Scenario:
         """Loads a scenario; a bare name that is no file but a built-in loads the built-in."""
         text = os.fspath(path)
-        if not os.path.isfile(text) and not text.startswith("builtin:") and text in {n for n, _ in scenarios()}:
+        names = [n for n, _ in scenarios()]
+        if not os.path.exists(text) and not text.startswith("builtin:"):
+            if text not in names:
+                from utilitor.errors import MissingFileError
+
+                raise MissingFileError(
+                    f"error: {text}: no such file, and no built-in scenario of that name "
+                    f"(built-ins: {', '.join(names)}; see `utilitor scenarios`)"
+                )
             text = f"builtin:{text}"
         return cls(_core.Scenario.load(text), text)
 
@@ -165,6 +173,7 @@ class Run:
         """Writes the run folder (summary.json, world.json, timeline.csv) from memory."""
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
+        clear(folder)
         _write_json(folder / "world.json", self.info.world)
         self.write_timeline(folder / "timeline.csv")
         self.write_summary(folder / "summary.json")
@@ -237,6 +246,7 @@ def run(
         folder = Path(out)
         try:
             folder.mkdir(parents=True, exist_ok=True)
+            clear(folder)
             _write_json(folder / "world.json", info.world)
         except OSError as e:
             raise _unwritable(folder, e) from None
