@@ -212,7 +212,7 @@ def test_drive_in_a_world_counts_collisions(cli, tmp_path):
     [
         (["run", "errand", "--robots", "0"], "--robots: must be at least 1, got 0"),
         (["run", "errand", "--threads", "-2"], "--threads: must be at least 1, got -2"),
-        (["serve", "errand", "--port", "99999"], "--port: a port is 0…65535"),
+        (["serve", "errand", "--port", "99999"], "--port: must be 0…65535 (0: any free port), got 99999"),
         (["run", "nosuch"], "nosuch: no such file, and no built-in scenario of that name"),
     ],
 )

@@ -32,24 +32,24 @@ def _positive_float(text: str) -> float:
     return value
 
 
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got '{text}'") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {text}")
-    return value
+def _whole(low: int, high: int | None = None, fix: str = "") -> Callable[[str], int]:
+    """An argparse type: a whole number in low…high, with ``fix`` saying what is meant."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got '{text}'") from None
+        if value < low or (high is not None and value > high):
+            bound = f"at least {low}" if high is None else f"{low}…{high}"
+            raise argparse.ArgumentTypeError(f"must be {bound}{fix}, got {text}")
+        return value
+
+    return parse
 
 
-def _port(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a port number, got '{text}'") from None
-    if not 0 <= value <= 65535:
-        raise argparse.ArgumentTypeError(f"a port is 0…65535 (0: any free one), got {text}")
-    return value
+_count = _whole(1)
+_port = _whole(0, 65535, " (0: any free port)")
 
 
 def _pose(text: str) -> tuple[float, float, float]:
