@@ -83,6 +83,11 @@ def test_between_two_instants_the_pose_is_between_theirs(errand, browser):
     a, b = rows[100], rows[101]
     mid = (float(a["t"]) + float(b["t"])) / 2
     (shown,) = page.evaluate("t => window.utilitorViewer.seek(t)", mid)["robots"]
+    # a time that is not a number is refused, and the shown time stays
+    refused = "t => { try { window.utilitorViewer.seek(t); } catch (e) { return e.message; } }"
+    for bad in ("abc", float("nan")):
+        assert "seek: expected a time" in page.evaluate(refused, bad)
+    assert page.evaluate("window.utilitorViewer.state().t") == pytest.approx(mid)
     assert shown["t"] == pytest.approx(float(a["t"]), abs=1e-6)  # the sample it shows
     assert shown["x"] == pytest.approx((float(a["x"]) + float(b["x"])) / 2, abs=TOLERANCE)
     assert shown["packet"] == a["packet"]

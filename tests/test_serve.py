@@ -69,6 +69,7 @@ def test_arrows_drive_the_robot_and_a_hands_it_back(browser):
         state = "window.utilitorViewer && window.utilitorViewer.state()"
         page.wait_for_function(f"{state} && {state}.t > 0.5")
         assert page.text_content("#mode") == "autonomous"
+        assert page.evaluate(state)["playing"]  # a live run plays
 
         page.keyboard.down("ArrowUp")
         # manual: both motors at the arrow's share of E_max, whatever the behaviours want

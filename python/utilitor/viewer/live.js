@@ -58,6 +58,7 @@ class Live {
     const manual = this.status.manual.includes(this.player.selected);
     this.mode_el.textContent = manual ? "manual" : "autonomous";
     this.mode_el.classList.toggle("manual", manual);
+    this.player.playing = !this.status.paused && !this.status.done; // what state() reports
     document.getElementById("play").textContent = this.status.paused ? "▶" : "❚❚";
     document.getElementById("speed").value = String(this.status.speed);
     this.status_el.textContent = this.status.done ? "end of the run (reset to start again)" : this.status.paused ? "paused" : "live";

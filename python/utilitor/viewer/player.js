@@ -72,9 +72,10 @@ class Player {
     this.el.speed.value = String(v);
   }
 
-  /** Shows instant `t` (clamped to the run) at once. */
+  /** Shows instant `t` (clamped to the run) at once; anything but a finite number is refused. */
   seek(t) {
     const [a, b] = this.store.span();
+    if (typeof t !== "number" || !Number.isFinite(t)) throw new TypeError(`seek: expected a time in s, got ${t}`);
     this.t = Math.min(Math.max(t, a), b);
     this.render();
   }
