@@ -192,3 +192,15 @@ def test_binding_beyond_this_machine_needs_the_printed_token():
             assert page.status == 200 and "utilitor" in page.read().decode()
         with connect(f"ws://127.0.0.1:{port}/ws?token={token}") as ws:
             assert json.loads(ws.recv(timeout=20))["type"] == "hello"
+
+
+def test_a_port_in_use_is_a_one_line_error(cli):
+    import socket
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        r = cli("serve", "errand", "--port", str(port))
+    assert r.code == 2 and len(r.err.strip().splitlines()) == 1, r.err
+    assert f"--port {port}: cannot listen on 127.0.0.1:{port}: the port is in use" in r.err and "--port 0" in r.err

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import asyncio
 import collections
+import errno
 import hmac
 import http
 import json
@@ -254,7 +255,11 @@ class Server:
         try:
             server = await serve(self.handle, self.host, self.port, process_request=self.check, max_size=2**20)
         except OSError as e:
-            raise UtilitorError(f"error: cannot listen on {self.host}:{self.port}: {e.strerror or e}") from None
+            why = "the port is in use" if e.errno == errno.EADDRINUSE else (e.strerror or str(e))
+            raise UtilitorError(
+                f"error: --port {self.port}: cannot listen on {self.host}:{self.port}: {why} "
+                "(pick another with --port N, or --port 0 for any free one)"
+            ) from None
         async with server:
             self.port = server.sockets[0].getsockname()[1]
             if ready is not None:
