@@ -24,7 +24,7 @@ def export(folder: RunFolder, recorders: Sequence[Recorder], progress: bool = Fa
     for chunk in folder.chunks():
         for r in recorders:
             r.write(chunk)
-        done += len(next(iter(chunk.robots.values()))["t"]) if chunk.robots else 0
+        done += chunk.instants
         if bar is not None:
             bar(done / steps)
     for r in recorders:

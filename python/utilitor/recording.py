@@ -57,6 +57,11 @@ class Chunk:
     robots: dict[str, dict[str, np.ndarray]]
     events: list[tuple[str, float, str, str]] = field(default_factory=list)
 
+    @property
+    def instants(self) -> int:
+        """How many control instants the chunk spans."""
+        return len(next(iter(self.robots.values()))["t"]) if self.robots else 0
+
 
 @dataclass
 class RunInfo:
@@ -165,7 +170,7 @@ class Keep:
         }
 
     def write(self, chunk: Chunk) -> None:
-        n = len(next(iter(chunk.robots.values()))["t"]) if chunk.robots else 0
+        n = chunk.instants
         k = np.arange(self._seen, self._seen + n)
         pick = np.flatnonzero((k % self.stride == 0) | (k == self.steps - 1))
         self._seen += n

@@ -47,7 +47,7 @@ def replay(
     for chunk in run.chunks(rows=CHUNK_ROWS):
         keep.write(chunk)
         events += chunk.events
-        done += len(next(iter(chunk.robots.values()))["t"])
+        done += chunk.instants
         bar(0.9 * done / steps)  # reading is most of the work; the page is the rest
     samples = []
     for desc in robots:
