@@ -121,6 +121,25 @@ pub struct Pose {
     pub yaw: f64,
 }
 
+/// A [`Pose`] with the unit vector of its heading, (cos yaw, sin yaw), worked out once: for placing
+/// several things on one pose (a ring of sonars and their rays) with a single `sin_cos`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// The pose.
+    pub pose: Pose,
+    /// (cos yaw, sin yaw).
+    pub heading: Vec2,
+}
+
+impl From<Pose> for Frame {
+    fn from(pose: Pose) -> Frame {
+        Frame {
+            pose,
+            heading: Vec2::from_angle(pose.yaw),
+        }
+    }
+}
+
 impl Pose {
     /// (x, y, yaw).
     pub const fn new(x: f64, y: f64, yaw: f64) -> Self {

@@ -147,7 +147,7 @@ impl PyRobot {
         for s in &self.0.sensors.list {
             if let Sensor::Sonar(sonar) = s {
                 let rays: Vec<(f64, f64, f64, f64, bool)> = sonar
-                    .trace(&scene, base)
+                    .trace(&scene, base.into())
                     .map(|r| {
                         (
                             r.ray.origin.x,

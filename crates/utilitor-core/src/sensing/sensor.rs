@@ -15,7 +15,7 @@ use super::odometry::{OdometryReading, OdometrySpec};
 use super::rng::Stream;
 use super::sonar::{Sonar, SonarSpec};
 use super::{sonar_array, sonar_model, Scene};
-use crate::math::Pose;
+use crate::math::{Frame, Pose};
 use crate::scenario::{did_you_mean, Document, FieldPath, Issue, LoadError, Mark, Node, Value};
 
 /// The sensor types, as written in `type:`.
@@ -311,6 +311,7 @@ impl Sensors {
     /// body of `radius`: each sonar pings as if it fired at `scene.t` (its noise is that of its
     /// latest firing), and odometry reports the true pose at rest.
     pub fn probe(&self, scene: &Scene<'_>, base: Pose, radius: f64, seed: u64, robot: u64) -> Vec<(String, Reading)> {
+        let frame = Frame::from(base);
         self.list
             .iter()
             .enumerate()
@@ -319,7 +320,7 @@ impl Sensors {
                     let counter = sonar.firing(scene.t).unwrap_or(0);
                     (
                         sonar.spec.name.clone(),
-                        Reading::Range(sonar.measure(scene, base, Stream::new(seed, robot, k as u64), counter)),
+                        Reading::Range(sonar.measure(scene, frame, Stream::new(seed, robot, k as u64), counter)),
                     )
                 }
                 Sensor::Odometry(o) => (

@@ -14,12 +14,14 @@
 //! a reading changes only then, so a 16-sonar ring fired one pair at a time refreshes as slowly as
 //! a real one. Before its first firing a sonar reads `+inf`.
 
+use std::f64::consts::FRAC_PI_2;
+
 use serde::Deserialize;
 
 use super::rng::Stream;
 use super::sonar_model;
 use super::Scene;
-use crate::math::{Pose, Vec2};
+use crate::math::{Frame, Pose, Vec2};
 use crate::scenario::{Check, FieldPath, Issue, Validate};
 use crate::world::Ray;
 
@@ -87,7 +89,7 @@ fn one() -> u32 {
 }
 
 fn right_angle() -> f64 {
-    std::f64::consts::FRAC_PI_2
+    FRAC_PI_2
 }
 
 fn ten() -> f64 {
@@ -221,9 +223,9 @@ impl Sonar {
 
     /// Each ray of the cone from `base` (the pose of `base_link`): where it goes, what it hits
     /// within `max_range`, and whether that surface echoes (incidence ≤ `critical_angle`).
-    pub fn trace<'a>(&'a self, scene: &'a Scene<'_>, base: Pose) -> impl Iterator<Item = RayTrace> + 'a {
-        let heading = Vec2::from_angle(base.yaw);
-        let origin = base.position + self.mount.position.turned(heading);
+    pub fn trace<'a>(&'a self, scene: &'a Scene<'_>, base: Frame) -> impl Iterator<Item = RayTrace> + 'a {
+        let heading = base.heading;
+        let origin = base.pose.position + self.mount.position.turned(heading);
         self.ray_dirs.iter().map(move |d| {
             let ray = Ray {
                 origin,
@@ -233,14 +235,19 @@ impl Sonar {
             RayTrace {
                 ray,
                 distance: hit.map(|h| h.distance),
-                echoes: hit.is_some_and(|h| h.distance == 0.0 || h.incidence(&ray) <= self.spec.critical_angle),
+                echoes: hit.is_some_and(|h| {
+                    // Every incidence is at most π/2: a critical angle of π/2 or more needs no acos.
+                    self.spec.critical_angle >= FRAC_PI_2
+                        || h.distance == 0.0
+                        || h.incidence(&ray) <= self.spec.critical_angle
+                }),
             }
         })
     }
 
     /// Pings once from `base` (the pose of `base_link`): the nearest accepted echo, then noise and
     /// dropout drawn as draw `counter` of `stream`. REP 117 values.
-    pub fn measure(&self, scene: &Scene<'_>, base: Pose, stream: Stream, counter: u64) -> f64 {
+    pub fn measure(&self, scene: &Scene<'_>, base: Frame, stream: Stream, counter: u64) -> f64 {
         let s = &self.spec;
         let nearest = self
             .trace(scene, base)

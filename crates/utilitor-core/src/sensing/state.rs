@@ -9,7 +9,7 @@ use super::odometry::OdometryReading;
 use super::rng::Stream;
 use super::sensor::{Reading, Sensor, Sensors};
 use super::Scene;
-use crate::math::Pose;
+use crate::math::{Frame, Pose};
 
 /// Held readings, one per sensor, in the order of [`Sensors::list`].
 #[derive(Debug, Clone, PartialEq)]
@@ -62,6 +62,7 @@ impl SensorState {
 
     /// Updates every reading for the instant `scene.t`, `dt` after the previous one.
     pub fn update(&mut self, sensors: &Sensors, scene: &Scene<'_>, body: &Body, dt: f64) {
+        let frame = Frame::from(body.base);
         for (k, sensor) in sensors.list.iter().enumerate() {
             let stream = Stream::new(self.seed, self.robot, k as u64);
             match sensor {
@@ -69,7 +70,7 @@ impl SensorState {
                     let now = s.firing(scene.t);
                     if now.is_some() && now != self.fired[k] {
                         let n = now.unwrap_or_default();
-                        self.readings[k] = Reading::Range(s.measure(scene, body.base, stream, n));
+                        self.readings[k] = Reading::Range(s.measure(scene, frame, stream, n));
                         self.fired[k] = now;
                     }
                 }

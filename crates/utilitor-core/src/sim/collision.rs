@@ -19,20 +19,60 @@ pub fn touches(world: &World, t: f64, bodies: Bodies<'_>, p: Vec2, radius: f64) 
     !world.is_free(p, radius, t) || bodies.is_some_and(|(g, me)| g.touches(p, radius, me))
 }
 
-/// The state after a step from `before` to `after`, and whether the body was stopped.
-pub fn resolve(
-    robot: &Robot,
-    world: &World,
-    t: f64,
-    bodies: Bodies<'_>,
-    before: &State,
-    after: State,
-) -> (State, bool) {
+/// The static shapes and the other robots a disc of up to `radius` may touch while its centre
+/// stays within `reach` of `centre`: gathered once for a control period, so that the many contact
+/// tests of a robot pressed on something look at two or three candidates instead of walking the
+/// grids. Any shape or body that such a disc overlaps is within `reach + radius` of `centre`
+/// (distance to a set changes no faster than the point moves), so the candidates are a superset
+/// and every answer equals [`touches`]; a disc beyond the reach or larger is asked of the grids.
+/// Maps and moving obstacles are always asked directly.
+#[derive(Debug, Clone, Default)]
+pub struct Surroundings {
+    centre: Vec2,
+    reach: f64,
+    radius: f64,
+    shapes: Vec<u32>,
+    discs: Vec<u32>,
+}
+
+/// Added to a gathering radius so that rounding cannot leave out a candidate, m.
+const GATHER_SLACK: f64 = 1e-9;
+
+impl Surroundings {
+    /// Gathers what a disc of up to `radius` within `reach` of `centre` may touch.
+    pub fn gather(&mut self, world: &World, bodies: Bodies<'_>, centre: Vec2, reach: f64, radius: f64) {
+        (self.centre, self.reach, self.radius) = (centre, reach, radius);
+        self.shapes.clear();
+        self.discs.clear();
+        let within = reach + radius + GATHER_SLACK;
+        world.statics.within(centre, within, &mut self.shapes);
+        if let Some((grid, me)) = bodies {
+            grid.within(centre, within, me, &mut self.discs);
+        }
+    }
+
+    /// [`touches`], from the candidates when the disc is within what was gathered.
+    #[inline]
+    pub fn touches(&self, world: &World, t: f64, bodies: Bodies<'_>, p: Vec2, radius: f64) -> bool {
+        let d = p - self.centre;
+        if radius > self.radius || d.dot(d) > self.reach * self.reach || !d.dot(d).is_finite() {
+            return touches(world, t, bodies, p, radius);
+        }
+        !self.shapes.iter().all(|&k| world.statics.shape_is_clear(k, p, radius))
+            || !world.maps.iter().all(|m| m.is_free(p, radius))
+            || !world.moving.iter().all(|m| m.distance(p, t) > radius)
+            || bodies.is_some_and(|(g, _)| self.discs.iter().any(|&k| g.overlaps(k, p, radius)))
+    }
+}
+
+/// The state after a step from `before` to `after`, and whether the body was stopped;
+/// `touches(p)` says whether the body at B = `p` touches anything.
+pub fn resolve(robot: &Robot, before: &State, after: State, touches: impl Fn(Vec2) -> bool) -> (State, bool) {
     let radius = robot.spec.body_radius;
     let (b0, b1) = (robot.axle_center(before), robot.axle_center(&after));
     let n = ((b1 - b0).norm() / (0.25 * radius)).ceil().max(1.0) as usize;
     let at = |s: f64| b0 + (b1 - b0) * s;
-    let Some(k) = (1..=n).find(|&k| touches(world, t, bodies, at(k as f64 / n as f64), radius)) else {
+    let Some(k) = (1..=n).find(|&k| touches(at(k as f64 / n as f64))) else {
         return (after, false);
     };
     // The contact lies between samples k − 1 (free) and k (touching). A body pressed on an
@@ -42,7 +82,7 @@ pub fn resolve(
     let length = (b1 - b0).norm();
     let mut stride = 1e-6 / length;
     while free + stride < hit {
-        if touches(world, t, bodies, at(free + stride), radius) {
+        if touches(at(free + stride)) {
             hit = free + stride;
             break;
         }
@@ -51,20 +91,84 @@ pub fn resolve(
     }
     while (hit - free) * length > 1e-6 {
         let mid = 0.5 * (free + hit);
-        if touches(world, t, bodies, at(mid), radius) {
+        if touches(at(mid)) {
             hit = mid;
         } else {
             free = mid;
         }
     }
     let (stop, b) = (at(free), robot.spec.com_offset);
+    // G = B + b·(cos φ, sin φ); with b = 0 no trigonometry is needed.
+    let g = if b == 0.0 {
+        stop
+    } else {
+        stop + Vec2::new(after.phi.cos(), after.phi.sin()) * b
+    };
     (
         State {
-            x: stop.x + b * after.phi.cos(),
-            y: stop.y + b * after.phi.sin(),
+            x: g.x,
+            y: g.y,
             u: 0.0,
             ..after
         },
         true,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::{DiscGrid, Shape, ShapeGrid, WorldSpec};
+
+    #[test]
+    fn surroundings_answer_as_the_grids_do() {
+        let mut world = World::build(WorldSpec::default(), vec![]);
+        let shapes = (0..60)
+            .map(|k| {
+                let c = Vec2::new((k * 37 % 23) as f64 * 0.4 - 4.6, (k * 53 % 19) as f64 * 0.45 - 4.3);
+                match k % 3 {
+                    0 => Shape::Circle { centre: c, radius: 0.3 },
+                    1 => Shape::rectangle(c, (0.6, 0.6), k as f64),
+                    _ => Shape::wall(c, c + Vec2::new(0.8, 0.3), 0.05),
+                }
+            })
+            .collect();
+        world.statics = ShapeGrid::new(shapes, 1.0);
+        let discs: Vec<_> = (0..200)
+            .map(|k| {
+                (
+                    Vec2::new((k * 29 % 97) as f64 * 0.1 - 4.8, (k * 61 % 89) as f64 * 0.11 - 4.9),
+                    0.2,
+                )
+            })
+            .collect();
+        let grid = DiscGrid::of(&discs);
+        let mut around = Surroundings::default();
+        let (mut near, mut agree) = (0, 0);
+        for k in 0..400 {
+            let me = k % 200;
+            let centre = discs[me].0;
+            let reach = 0.05 + (k % 7) as f64 * 0.05;
+            around.gather(&world, Some((&grid, me)), centre, reach, 0.21);
+            for j in 0..40 {
+                // Points inside the reach and beyond it, with the gathered radius and smaller.
+                let a = j as f64 * 0.7;
+                let p = centre + Vec2::new(a.cos(), a.sin()) * (reach * (j % 9) as f64 / 6.0);
+                for radius in [0.2, 0.21, 0.25] {
+                    let expected = touches(&world, 0.0, Some((&grid, me)), p, radius);
+                    assert_eq!(
+                        around.touches(&world, 0.0, Some((&grid, me)), p, radius),
+                        expected,
+                        "{k} {j}"
+                    );
+                    near += usize::from(expected);
+                    agree += 1;
+                }
+            }
+        }
+        assert!(
+            near > agree / 10,
+            "the points must often touch something: {near} of {agree}"
+        );
+    }
 }

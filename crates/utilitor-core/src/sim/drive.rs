@@ -86,7 +86,7 @@ pub fn drive(
                 None => moved,
                 Some(world) => {
                     let now = t + j as f64 * h;
-                    let (next_state, blocked) = resolve(robot, world, now, None, &state, moved);
+                    let (next_state, blocked) = resolve(robot, &state, moved, |b| touches(world, now, None, b, radius));
                     if blocked && !contact {
                         run.collisions.push(now);
                     }

@@ -129,10 +129,32 @@ impl DiscGrid {
 
     /// Whether a disc of `radius` at `p` overlaps a disc other than `skip`.
     pub fn touches(&self, p: Vec2, radius: f64, skip: usize) -> bool {
-        let f = |v: f64, o: f64, n: usize| cell((v - o) / self.cell, n);
-        if self.discs.is_empty() {
-            return false;
+        self.near(p, radius)
+            .any(|k| k as usize != skip && self.overlaps(k, p, radius))
+    }
+
+    /// Whether disc `k` overlaps the disc (`p`, `radius`).
+    #[inline]
+    pub fn overlaps(&self, k: u32, p: Vec2, radius: f64) -> bool {
+        let (c, r) = self.discs[k as usize];
+        let d = c - p;
+        d.dot(d) < (r + radius) * (r + radius)
+    }
+
+    /// Appends to `out` every disc other than `skip` that a disc of `radius` at `p` overlaps
+    /// (each once).
+    pub fn within(&self, p: Vec2, radius: f64, skip: usize, out: &mut Vec<u32>) {
+        for k in self.near(p, radius) {
+            if k as usize != skip && self.overlaps(k, p, radius) && !out.contains(&k) {
+                out.push(k);
+            }
         }
+    }
+
+    /// The discs filed in the cells the box about (`p`, `radius`) covers (a disc in several
+    /// cells comes once per cell).
+    fn near(&self, p: Vec2, radius: f64) -> impl Iterator<Item = u32> + '_ {
+        let f = |v: f64, o: f64, n: usize| cell((v - o) / self.cell, n);
         let (i0, i1) = (
             f(p.x - radius, self.origin.x, self.nx),
             f(p.x + radius, self.origin.x, self.nx),
@@ -141,15 +163,10 @@ impl DiscGrid {
             f(p.y - radius, self.origin.y, self.ny),
             f(p.y + radius, self.origin.y, self.ny),
         );
-        (j0..=j1).any(|j| {
-            (i0..=i1).any(|i| {
-                self.cell_items(i, j).iter().any(|&k| {
-                    let (c, r) = self.discs[k as usize];
-                    let d = c - p;
-                    k as usize != skip && d.dot(d) < (r + radius) * (r + radius)
-                })
-            })
-        })
+        let empty = self.discs.is_empty();
+        (j0..=j1)
+            .filter(move |_| !empty)
+            .flat_map(move |j| (i0..=i1).flat_map(move |i| self.cell_items(i, j).iter().copied()))
     }
 
     /// The centre of the disc nearest to `p` other than `skip`, searching outward ring by ring.

@@ -209,11 +209,13 @@ impl World {
         for m in &self.maps {
             best = Hit::nearest(best, m.raycast(ray, best.map_or(max, |h| h.distance)));
         }
+        // Each later search stops at the nearest hit so far: a farther one could not win, and a
+        // tie keeps the earlier hit either way.
         for m in &self.moving {
-            best = Hit::nearest(best, m.raycast(ray, max, t));
+            best = Hit::nearest(best, m.raycast(ray, best.map_or(max, |h| h.distance), t));
         }
         if let Some((grid, me)) = bodies {
-            best = Hit::nearest(best, grid.raycast(ray, max, me));
+            best = Hit::nearest(best, grid.raycast(ray, best.map_or(max, |h| h.distance), me));
         }
         best
     }

@@ -92,24 +92,38 @@ impl ShapeGrid {
 
     /// Whether the disc (`p`, `radius`) overlaps no shape.
     pub fn is_free(&self, p: Vec2, radius: f64) -> bool {
+        self.near(p, radius).all(|k| self.shape_is_clear(k, p, radius))
+    }
+
+    /// Whether shape `k` is more than `radius` from `p`.
+    #[inline]
+    pub fn shape_is_clear(&self, k: u32, p: Vec2, radius: f64) -> bool {
+        let (lo, hi) = self.bounds[k as usize];
+        let outside = p.x + radius < lo.x || p.x - radius > hi.x || p.y + radius < lo.y || p.y - radius > hi.y;
+        outside || self.shapes[k as usize].distance(p) > radius
+    }
+
+    /// Appends to `out` every shape within `radius` of `p` (each once): the shapes a disc of
+    /// `radius` at `p` overlaps.
+    pub fn within(&self, p: Vec2, radius: f64, out: &mut Vec<u32>) {
+        for k in self.near(p, radius) {
+            if !self.shape_is_clear(k, p, radius) && !out.contains(&k) {
+                out.push(k);
+            }
+        }
+    }
+
+    /// The shapes filed in the cells the box about (`p`, `radius`) covers (a shape in several
+    /// cells comes once per cell).
+    fn near(&self, p: Vec2, radius: f64) -> impl Iterator<Item = u32> + '_ {
         let c = (p - self.origin) * (1.0 / self.cell);
         let r = radius / self.cell;
-        let clamp = cell;
-        if c.x + r < 0.0 || c.y + r < 0.0 || c.x - r > self.nx as f64 || c.y - r > self.ny as f64 {
-            return true;
-        }
-        let (i0, i1) = (clamp(c.x - r, self.nx), clamp(c.x + r, self.nx));
-        let (j0, j1) = (clamp(c.y - r, self.ny), clamp(c.y + r, self.ny));
-        (j0..=j1).all(|j| {
-            (i0..=i1).all(|i| {
-                self.cells[j * self.nx + i].iter().all(|&k| {
-                    let (lo, hi) = self.bounds[k as usize];
-                    let outside =
-                        p.x + radius < lo.x || p.x - radius > hi.x || p.y + radius < lo.y || p.y - radius > hi.y;
-                    outside || self.shapes[k as usize].distance(p) > radius
-                })
-            })
-        })
+        let outside = c.x + r < 0.0 || c.y + r < 0.0 || c.x - r > self.nx as f64 || c.y - r > self.ny as f64;
+        let (i0, i1) = (cell(c.x - r, self.nx), cell(c.x + r, self.nx));
+        let (j0, j1) = (cell(c.y - r, self.ny), cell(c.y + r, self.ny));
+        (j0..=j1)
+            .filter(move |_| !outside)
+            .flat_map(move |j| (i0..=i1).flat_map(move |i| self.cells[j * self.nx + i].iter().copied()))
     }
 }
 
