@@ -171,7 +171,7 @@ fn a_reading_changes_only_at_its_groups_firing_instants() {
     });
     let mut state = SensorState::new(&r.sensors, Pose::default(), 0, 0);
     let body = Body {
-        base: Pose::default(),
+        base: Pose::default().into(),
         radius: 0.45,
         wheels: (0.0, 0.0),
         geometry: (0.2, 0.7),

@@ -21,7 +21,7 @@ use serde::Deserialize;
 use super::rng::Stream;
 use super::sonar_model;
 use super::Scene;
-use crate::math::{Frame, Pose, Vec2};
+use crate::math::{floor, Frame, Pose, Vec2};
 use crate::scenario::{Check, FieldPath, Issue, Validate};
 use crate::world::Ray;
 
@@ -212,8 +212,8 @@ impl Sonar {
     /// ```
     pub fn firing(&self, t: f64) -> Option<u64> {
         let slots = t * self.spec.update_rate - f64::from(self.spec.group);
-        let n = (slots / f64::from(self.groups) + 1e-9).floor();
-        (n >= 0.0).then_some(n as u64)
+        let n = slots / f64::from(self.groups) + 1e-9;
+        (n >= 0.0).then(|| floor(n) as u64)
     }
 
     /// The time of firing `n`, s.

@@ -25,8 +25,8 @@ pub struct SensorState {
 /// The robot's body at an instant, as the sensors need it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Body {
-    /// Pose of `base_link` (B) in the world.
-    pub base: Pose,
+    /// Pose of `base_link` (B) in the world, with its heading.
+    pub base: Frame,
     /// Body radius, m.
     pub radius: f64,
     /// True wheel speeds (ω_r, ω_l), rad/s.
@@ -62,7 +62,6 @@ impl SensorState {
 
     /// Updates every reading for the instant `scene.t`, `dt` after the previous one.
     pub fn update(&mut self, sensors: &Sensors, scene: &Scene<'_>, body: &Body, dt: f64) {
-        let frame = Frame::from(body.base);
         for (k, sensor) in sensors.list.iter().enumerate() {
             let stream = Stream::new(self.seed, self.robot, k as u64);
             match sensor {
@@ -70,7 +69,7 @@ impl SensorState {
                     let now = s.firing(scene.t);
                     if now.is_some() && now != self.fired[k] {
                         let n = now.unwrap_or_default();
-                        self.readings[k] = Reading::Range(s.measure(scene, frame, stream, n));
+                        self.readings[k] = Reading::Range(s.measure(scene, body.base, stream, n));
                         self.fired[k] = now;
                     }
                 }
@@ -82,9 +81,9 @@ impl SensorState {
                     }
                 }
                 Sensor::Bumper(b) => {
-                    self.readings[k] = Reading::Contact(b.pressed(scene, body.base.position, body.radius))
+                    self.readings[k] = Reading::Contact(b.pressed(scene, body.base.pose.position, body.radius))
                 }
-                Sensor::Camera(c) => self.readings[k] = Reading::Blobs(c.see(scene, body.base)),
+                Sensor::Camera(c) => self.readings[k] = Reading::Blobs(c.see(scene, body.base.pose)),
             }
         }
     }

@@ -19,18 +19,16 @@ pub fn touches(world: &World, t: f64, bodies: Bodies<'_>, p: Vec2, radius: f64) 
     !world.is_free(p, radius, t) || bodies.is_some_and(|(g, me)| g.touches(p, radius, me))
 }
 
-/// The static shapes and the other robots a disc of up to `radius` may touch while its centre
-/// stays within `reach` of `centre`: gathered once for a control period, so that the many contact
-/// tests of a robot pressed on something look at two or three candidates instead of walking the
-/// grids. Any shape or body that such a disc overlaps is within `reach + radius` of `centre`
-/// (distance to a set changes no faster than the point moves), so the candidates are a superset
-/// and every answer equals [`touches`]; a disc beyond the reach or larger is asked of the grids.
-/// Maps and moving obstacles are always asked directly.
+/// The static shapes and the other robots within `within` of `centre`: gathered once for a
+/// control period, so that the many contact tests of a robot pressed on something look at two or
+/// three candidates instead of walking the grids. A disc (p, r) that lies inside the gathered disc
+/// (|p − centre| + r ≤ `within`) can overlap only what lies within `within` of `centre`, so for it
+/// the candidates are a superset and every answer equals [`touches`]; any other disc is asked of
+/// the grids. Maps and moving obstacles are always asked directly.
 #[derive(Debug, Clone, Default)]
 pub struct Surroundings {
     centre: Vec2,
-    reach: f64,
-    radius: f64,
+    within: f64,
     shapes: Vec<u32>,
     discs: Vec<u32>,
 }
@@ -39,23 +37,22 @@ pub struct Surroundings {
 const GATHER_SLACK: f64 = 1e-9;
 
 impl Surroundings {
-    /// Gathers what a disc of up to `radius` within `reach` of `centre` may touch.
-    pub fn gather(&mut self, world: &World, bodies: Bodies<'_>, centre: Vec2, reach: f64, radius: f64) {
-        (self.centre, self.reach, self.radius) = (centre, reach, radius);
+    /// Gathers the shapes and bodies within `within` of `centre`.
+    pub fn gather(&mut self, world: &World, bodies: Bodies<'_>, centre: Vec2, within: f64) {
+        (self.centre, self.within) = (centre, within);
         self.shapes.clear();
         self.discs.clear();
-        let within = reach + radius + GATHER_SLACK;
-        world.statics.within(centre, within, &mut self.shapes);
+        world.statics.within(centre, within + GATHER_SLACK, &mut self.shapes);
         if let Some((grid, me)) = bodies {
-            grid.within(centre, within, me, &mut self.discs);
+            grid.within(centre, within + GATHER_SLACK, me, &mut self.discs);
         }
     }
 
-    /// [`touches`], from the candidates when the disc is within what was gathered.
+    /// [`touches`], from the candidates when the disc lies inside the gathered one.
     #[inline]
     pub fn touches(&self, world: &World, t: f64, bodies: Bodies<'_>, p: Vec2, radius: f64) -> bool {
-        let d = p - self.centre;
-        if radius > self.radius || d.dot(d) > self.reach * self.reach || !d.dot(d).is_finite() {
+        let (d, room) = (p - self.centre, self.within - radius);
+        if !(room >= 0.0 && d.dot(d) <= room * room) {
             return touches(world, t, bodies, p, radius);
         }
         !self.shapes.iter().all(|&k| world.statics.shape_is_clear(k, p, radius))
@@ -149,9 +146,9 @@ mod tests {
             let me = k % 200;
             let centre = discs[me].0;
             let reach = 0.05 + (k % 7) as f64 * 0.05;
-            around.gather(&world, Some((&grid, me)), centre, reach, 0.21);
+            around.gather(&world, Some((&grid, me)), centre, reach + 0.21);
             for j in 0..40 {
-                // Points inside the reach and beyond it, with the gathered radius and smaller.
+                // Discs inside the gathered one and beyond it.
                 let a = j as f64 * 0.7;
                 let p = centre + Vec2::new(a.cos(), a.sin()) * (reach * (j % 9) as f64 / 6.0);
                 for radius in [0.2, 0.21, 0.25] {

@@ -13,7 +13,7 @@ use super::scenario::Scenario;
 use crate::behaviour::script::Change;
 use crate::behaviour::stimulus::{bearing, wander, Builtin};
 use crate::behaviour::{Callbacks, Controller, Decision, Dof};
-use crate::math::{Pose, Vec2};
+use crate::math::{Frame, Pose, Vec2};
 use crate::robot::{Integrator, State, Voltages};
 use crate::sensing::rng::Stream;
 use crate::sensing::{Body, Reading, Scene, Sensor, SensorState};
@@ -157,6 +157,8 @@ struct Agent {
     drained_events: usize,
     /// The latest decision (kept to reuse its memory).
     decision: Decision,
+    /// (sin φ, cos φ) of `state`: worked out for sensing, used again for moving.
+    heading: (f64, f64),
 }
 
 /// What the robot being moved on a thread works in: one per thread, reused period after period.
@@ -297,6 +299,7 @@ impl Engine {
                 sonars,
                 drained_events: 0,
                 decision: Decision::default(),
+                heading: (0.0, 1.0),
             });
         }
         let mut grid = DiscGrid::default();
@@ -479,10 +482,11 @@ impl Engine {
             let setup = &scenario.robots[i];
             let robot = &setup.robot;
             let b = grid.discs()[i].0;
-            let base = Pose {
+            let base = Frame::from(Pose {
                 position: b,
                 yaw: a.state.phi,
-            };
+            });
+            a.heading = (base.heading.y, base.heading.x);
             let wheels = robot.wheel_speeds(&a.state);
             let scene = Scene {
                 world,
@@ -652,7 +656,7 @@ impl Engine {
                     let mut free = a.state;
                     let mut length = 0.0;
                     let offset = robot.spec.com_offset.abs();
-                    let start_heading = free.phi.sin_cos();
+                    let start_heading = a.heading;
                     let mut heading = start_heading;
                     // A robot in contact checks every step anyway: it takes them once, below.
                     for _ in 0..if a.contact { 0 } else { n } {
@@ -665,12 +669,13 @@ impl Engine {
                     }
                     let margin = length + world.max_moving_speed() * span;
                     let start = robot.axle_center(&a.state);
-                    let clear = !a.contact && margin.is_finite() && !touches(world, t, bodies, start, radius + margin);
-                    if !clear {
-                        // A stopped robot starts again from rest, so its B seldom gets further than the
-                        // free path; if it does, the grids are asked (see `Surroundings`).
-                        around.gather(world, bodies, start, length + 0.25 * radius, radius + RELEASE);
-                    }
+                    // One walk of the grids a period: what lies within reach of every check below. A
+                    // stopped robot starts again from rest, so its B seldom gets further than the free
+                    // path; if it does, the grids are asked again (see `Surroundings`).
+                    let within = (radius + RELEASE + length + 0.25 * radius).max(radius + margin);
+                    around.gather(world, bodies, start, if within.is_finite() { within } else { 0.0 });
+                    let clear =
+                        !a.contact && margin.is_finite() && !around.touches(world, t, bodies, start, radius + margin);
                     let mut power = robot.power(&a.state, e);
                     // The free steps stand until a step is stopped; from then on each is taken anew.
                     let mut stopped = a.contact;
