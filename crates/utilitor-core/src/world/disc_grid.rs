@@ -129,8 +129,14 @@ impl DiscGrid {
 
     /// Whether a disc of `radius` at `p` overlaps a disc other than `skip`.
     pub fn touches(&self, p: Vec2, radius: f64, skip: usize) -> bool {
-        self.near(p, radius)
-            .any(|k| k as usize != skip && self.overlaps(k, p, radius))
+        let (i0, i1, j0, j1) = self.box_cells(p, radius);
+        (j0..=j1).any(|j| {
+            (i0..=i1).any(|i| {
+                self.cell_items(i, j)
+                    .iter()
+                    .any(|&k| k as usize != skip && self.overlaps(k, p, radius))
+            })
+        })
     }
 
     /// Whether disc `k` overlaps the disc (`p`, `radius`).
@@ -144,29 +150,31 @@ impl DiscGrid {
     /// Appends to `out` every disc other than `skip` that a disc of `radius` at `p` overlaps
     /// (each once).
     pub fn within(&self, p: Vec2, radius: f64, skip: usize, out: &mut Vec<u32>) {
-        for k in self.near(p, radius) {
-            if k as usize != skip && self.overlaps(k, p, radius) && !out.contains(&k) {
-                out.push(k);
+        let (i0, i1, j0, j1) = self.box_cells(p, radius);
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                for &k in self.cell_items(i, j) {
+                    if k as usize != skip && self.overlaps(k, p, radius) && !out.contains(&k) {
+                        out.push(k);
+                    }
+                }
             }
         }
     }
 
-    /// The discs filed in the cells the box about (`p`, `radius`) covers (a disc in several
-    /// cells comes once per cell).
-    fn near(&self, p: Vec2, radius: f64) -> impl Iterator<Item = u32> + '_ {
+    /// The cells (i0, i1, j0, j1) that the box about (`p`, `radius`) covers; none when there are
+    /// no discs.
+    fn box_cells(&self, p: Vec2, radius: f64) -> (usize, usize, usize, usize) {
+        if self.discs.is_empty() {
+            return (1, 0, 1, 0);
+        }
         let f = |v: f64, o: f64, n: usize| cell((v - o) / self.cell, n);
-        let (i0, i1) = (
+        (
             f(p.x - radius, self.origin.x, self.nx),
             f(p.x + radius, self.origin.x, self.nx),
-        );
-        let (j0, j1) = (
             f(p.y - radius, self.origin.y, self.ny),
             f(p.y + radius, self.origin.y, self.ny),
-        );
-        let empty = self.discs.is_empty();
-        (j0..=j1)
-            .filter(move |_| !empty)
-            .flat_map(move |j| (i0..=i1).flat_map(move |i| self.cell_items(i, j).iter().copied()))
+        )
     }
 
     /// The centre of the disc nearest to `p` other than `skip`, searching outward ring by ring.

@@ -92,7 +92,14 @@ impl ShapeGrid {
 
     /// Whether the disc (`p`, `radius`) overlaps no shape.
     pub fn is_free(&self, p: Vec2, radius: f64) -> bool {
-        self.near(p, radius).all(|k| self.shape_is_clear(k, p, radius))
+        let (i0, i1, j0, j1) = self.box_cells(p, radius);
+        (j0..=j1).all(|j| {
+            (i0..=i1).all(|i| {
+                self.cells[j * self.nx + i]
+                    .iter()
+                    .all(|&k| self.shape_is_clear(k, p, radius))
+            })
+        })
     }
 
     /// Whether shape `k` is more than `radius` from `p`.
@@ -106,24 +113,32 @@ impl ShapeGrid {
     /// Appends to `out` every shape within `radius` of `p` (each once): the shapes a disc of
     /// `radius` at `p` overlaps.
     pub fn within(&self, p: Vec2, radius: f64, out: &mut Vec<u32>) {
-        for k in self.near(p, radius) {
-            if !self.shape_is_clear(k, p, radius) && !out.contains(&k) {
-                out.push(k);
+        let (i0, i1, j0, j1) = self.box_cells(p, radius);
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                for &k in &self.cells[j * self.nx + i] {
+                    if !self.shape_is_clear(k, p, radius) && !out.contains(&k) {
+                        out.push(k);
+                    }
+                }
             }
         }
     }
 
-    /// The shapes filed in the cells the box about (`p`, `radius`) covers (a shape in several
-    /// cells comes once per cell).
-    fn near(&self, p: Vec2, radius: f64) -> impl Iterator<Item = u32> + '_ {
+    /// The cells (i0, i1, j0, j1) that the box about (`p`, `radius`) covers; none when it lies
+    /// off the grid.
+    fn box_cells(&self, p: Vec2, radius: f64) -> (usize, usize, usize, usize) {
         let c = (p - self.origin) * (1.0 / self.cell);
         let r = radius / self.cell;
-        let outside = c.x + r < 0.0 || c.y + r < 0.0 || c.x - r > self.nx as f64 || c.y - r > self.ny as f64;
-        let (i0, i1) = (cell(c.x - r, self.nx), cell(c.x + r, self.nx));
-        let (j0, j1) = (cell(c.y - r, self.ny), cell(c.y + r, self.ny));
-        (j0..=j1)
-            .filter(move |_| !outside)
-            .flat_map(move |j| (i0..=i1).flat_map(move |i| self.cells[j * self.nx + i].iter().copied()))
+        if c.x + r < 0.0 || c.y + r < 0.0 || c.x - r > self.nx as f64 || c.y - r > self.ny as f64 {
+            return (1, 0, 1, 0);
+        }
+        (
+            cell(c.x - r, self.nx),
+            cell(c.x + r, self.nx),
+            cell(c.y - r, self.ny),
+            cell(c.y + r, self.ny),
+        )
     }
 }
 
