@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 
 import numpy as np
 import pytest
@@ -219,3 +220,14 @@ def test_drive_in_a_world_counts_collisions(cli, tmp_path):
 def test_bad_numbers_and_names_are_one_line_errors(cli, args, message):
     r = cli(*args)
     assert r.code == 2 and message in r.err and len(r.err.strip().splitlines()) == 1, r.err
+
+
+def test_a_folder_is_never_taken_for_a_scenario(cli, tmp_path):
+    # A folder named like a built-in where the command runs (a run's --out, say) does not hide it.
+    (tmp_path / "errand").mkdir()
+    r = cli("run", "errand", "--duration", "0.5", "--out", tmp_path / "out", "--quiet", cwd=tmp_path)
+    assert r.code == 0, r.err
+    assert json.loads((tmp_path / "out" / "summary.json").read_text())["scenario"] == "errand"
+    (tmp_path / "runs").mkdir()
+    r = cli("run", "runs", cwd=tmp_path)
+    assert r.code == 2 and r.err.startswith("error: runs: is a folder, not a scenario file"), r.err

@@ -106,6 +106,46 @@ def test_arrows_drive_the_robot_and_a_hands_it_back(browser):
         assert errors == []
 
 
+# A gamepad as the Gamepad API reports one: headless Chromium has none, so the page is given this
+# stand-in before it loads, and the test moves its stick and presses its buttons.
+FAKE_PAD = """
+window.pad = { axes: [0, 0, 0, 0], buttons: Array.from({ length: 16 }, () => ({ pressed: false, value: 0 })) };
+navigator.getGamepads = () => [Object.assign({ id: "test pad", index: 0, connected: true }, window.pad)];
+"""
+
+
+def test_a_gamepad_stick_drives_the_robot_and_its_first_button_hands_it_back(browser):
+    e_max = errand_volts()
+    with serving("errand") as url:
+        page, errors = browser()
+        page.add_init_script(FAKE_PAD)
+        page.goto(url)
+        state = "window.utilitorViewer && window.utilitorViewer.state()"
+        volts = f"[{state}.robots[0].e_right, {state}.robots[0].e_left]"
+        page.wait_for_function(f"{state} && {state}.t > 0.5")
+        # inside the dead zone nothing happens: the behaviours keep the wheel
+        page.evaluate("window.pad.axes[1] = -0.1")
+        page.wait_for_timeout(300)
+        assert page.text_content("#mode") == "autonomous"
+        # full forward on the left stick (up is −1): both motors at the drive share of E_max
+        page.evaluate("window.pad.axes[1] = -1")
+        page.wait_for_function(f"{volts}.every(e => Math.abs(e - {0.6 * e_max}) < 1e-3)")
+        assert page.text_content("#mode") == "manual"
+        # stick left (−1): the turn share as a difference, right motor faster
+        page.evaluate("window.pad.axes[1] = 0; window.pad.axes[0] = -1")
+        page.wait_for_function(f"{volts}[0] > 0.35 * {e_max} && {volts}[1] < -0.35 * {e_max}")
+        # the stick let go: 0 V, still manual
+        page.evaluate("window.pad.axes[0] = 0")
+        page.wait_for_function(f"{volts}.every(e => e === 0)")
+        page.evaluate("window.pad.buttons[0] = { pressed: true, value: 1 }")
+        page.wait_for_function("document.querySelector('#mode').textContent === 'autonomous'")
+        events = "[...document.querySelectorAll('#events li')].map(l => l.dataset.type)"
+        page.wait_for_function(f"{events}.includes('autonomous_control')")
+        events = page.eval_on_selector_all("#events li", "ls => ls.map(l => l.dataset.type)")
+        assert events.index("manual_control") < events.index("autonomous_control")
+        assert errors == []
+
+
 def test_bad_messages_get_an_error_and_the_server_goes_on():
     with serving("errand") as url, connect(ws_url(url)) as ws:
         assert json.loads(ws.recv(timeout=20))["type"] == "hello"

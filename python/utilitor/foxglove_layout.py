@@ -73,7 +73,7 @@ def _three_d(robot: str) -> dict[str, Any]:
             perspective=False,
             distance=14,
             phi=0,
-            theta_offset=90,
+            theta_offset=0,  # x right, y up: the map as the replay and path.png show it
             target=(0, 0, 0),
             target_offset=(0, 0, 0),
             target_orientation=(0, 0, 0, 1),

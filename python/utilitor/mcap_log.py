@@ -165,7 +165,9 @@ class _Fields:
         self.fields = fields
         properties: dict[str, Any] = {}
         for key, sub, _, kind in fields:
-            typ = {"type": "string"} if kind in ("string", "echo") else {"type": ["number", "null"]}
+            # One type per field: Foxglove's schema reader refuses a list such as ["number", "null"]
+            # (and then drops the channel); a null value (NaN: inactive) is a gap in a plot.
+            typ = {"type": "string"} if kind in ("string", "echo") else {"type": "number"}
             if sub is None:
                 properties[key] = typ
             else:

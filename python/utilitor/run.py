@@ -52,15 +52,17 @@ class Scenario:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Scenario:
-        """Loads a scenario; a bare name that is no file but a built-in loads the built-in."""
+        """Loads a scenario; a bare name that is no file but a built-in loads the built-in (also
+        when a folder of that name is where the command runs: a folder is never a scenario)."""
         text = os.fspath(path)
         names = [n for n, _ in scenarios()]
-        if not os.path.exists(text) and not text.startswith("builtin:"):
+        if not os.path.isfile(text) and not text.startswith("builtin:"):
             if text not in names:
                 from utilitor.errors import MissingFileError
 
+                what = "is a folder, not a scenario file" if os.path.isdir(text) else "no such file"
                 raise MissingFileError(
-                    f"error: {text}: no such file, and no built-in scenario of that name "
+                    f"error: {text}: {what}, and no built-in scenario of that name "
                     f"(built-ins: {', '.join(names)}; see `utilitor scenarios`)"
                 )
             text = f"builtin:{text}"
