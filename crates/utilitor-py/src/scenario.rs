@@ -74,7 +74,7 @@ impl PyScenario {
             .robots
             .get(robot)
             .ok_or_else(|| pyo3::exceptions::PyIndexError::new_err(format!("no robot {robot} in the scenario")))?;
-        crate::robot::PyRobot(setup.robot.clone()).spec(py)
+        crate::robot::PyRobot((*setup.robot).clone()).spec(py)
     }
 
     /// Each pattern of robot `robot` as `(name, dof)`.

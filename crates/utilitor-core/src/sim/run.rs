@@ -14,7 +14,7 @@ use crate::behaviour::script::Change;
 use crate::behaviour::stimulus::{bearing, wander, Builtin};
 use crate::behaviour::{Callbacks, Controller, Decision, Dof};
 use crate::math::{Frame, Pose, Vec2};
-use crate::robot::{Integrator, State, Voltages};
+use crate::robot::{Integrator, Robot, State, Voltages};
 use crate::sensing::rng::Stream;
 use crate::sensing::{Body, Reading, Scene, Sensor, SensorState};
 use crate::world::DiscGrid;
@@ -480,7 +480,7 @@ impl Engine {
         // Sense and decide, in parallel, from one snapshot.
         self.agents.par_iter_mut().enumerate().for_each(|(i, a)| {
             let setup = &scenario.robots[i];
-            let robot = &setup.robot;
+            let robot: &Robot = &setup.robot;
             let b = grid.discs()[i].0;
             let base = Frame::from(Pose {
                 position: b,
@@ -640,7 +640,7 @@ impl Engine {
                      around,
                  }| {
                     let setup = &scenario.robots[i];
-                    let robot = &setup.robot;
+                    let robot: &Robot = &setup.robot;
                     let bodies = Some((grid, i));
                     let e = a.voltages;
                     let mut energy = 0.0;

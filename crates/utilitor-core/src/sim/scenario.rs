@@ -176,8 +176,9 @@ impl Validate for RobotEntry {
 pub struct RobotSetup {
     /// Its name in outputs.
     pub name: String,
-    /// The robot.
-    pub robot: Robot,
+    /// The robot: one shared by every copy (`count`, `--robots`), so ten thousand copies hold one
+    /// description, and the step reads it from the cache rather than from ten thousand places.
+    pub robot: std::sync::Arc<Robot>,
     /// Start pose of G (with `Placement::Given`).
     pub start: Pose,
     /// How the start pose is chosen.
@@ -322,7 +323,7 @@ impl Scenario {
                 goal_tolerance: entry.goal_tolerance,
                 controller: std::sync::Arc::new(controller),
                 builtins: layout.into_iter().map(|(_, b)| b).collect(),
-                robot,
+                robot: robot.into(),
             };
             if entry.count == 1 {
                 robots.push(setup);
