@@ -634,127 +634,126 @@ impl Engine {
         // Move, in parallel, against the snapshot of the other robots.
         let (n, h) = timing.substeps(next - t);
         self.agents.par_iter_mut().enumerate().for_each(|(i, a)| {
-            SCRATCH.with_borrow_mut(
-                |Scratch {
-                     free_steps: path,
-                     around,
-                 }| {
-                    let setup = &scenario.robots[i];
-                    let robot: &Robot = &setup.robot;
-                    let bodies = Some((grid, i));
-                    let e = a.voltages;
-                    let mut energy = 0.0;
-                    // The period's steps, free of obstacles. Every B on the way lies within the path's
-                    // length of where B starts (a step moves B by at most |ΔG| + |b|·|Δφ|, so no
-                    // trigonometry is needed), and a moving obstacle comes at most its speed × the period
-                    // nearer: when that grown disc touches nothing (the other robots as they were at the
-                    // start, like every check of the period), no step can touch anything and the steps
-                    // stand as they are; otherwise each step is checked and stopped at contact.
-                    let span = next - t;
-                    let radius = robot.spec.body_radius;
-                    path.clear();
-                    let mut free = a.state;
-                    let mut length = 0.0;
-                    let offset = robot.spec.com_offset.abs();
-                    let start_heading = a.heading;
-                    let mut heading = start_heading;
-                    // A robot in contact checks every step anyway: it takes them once, below.
-                    for _ in 0..if a.contact { 0 } else { n } {
-                        let next;
-                        (next, heading) = Integrator::Rk4.step_from(robot, &free, e, h, heading);
-                        let (dx, dy) = (next.x - free.x, next.y - free.y);
-                        length += (dx * dx + dy * dy).sqrt() + offset * (next.phi - free.phi).abs();
-                        free = next;
-                        path.push((free, heading));
+            SCRATCH.with_borrow_mut(|scratch| {
+                let Scratch {
+                    free_steps: path,
+                    around,
+                } = scratch;
+                let setup = &scenario.robots[i];
+                let robot: &Robot = &setup.robot;
+                let bodies = Some((grid, i));
+                let e = a.voltages;
+                let mut energy = 0.0;
+                // The period's steps, free of obstacles. Every B on the way lies within the path's
+                // length of where B starts (a step moves B by at most |ΔG| + |b|·|Δφ|, so no
+                // trigonometry is needed), and a moving obstacle comes at most its speed × the period
+                // nearer: when that grown disc touches nothing (the other robots as they were at the
+                // start, like every check of the period), no step can touch anything and the steps
+                // stand as they are; otherwise each step is checked and stopped at contact.
+                let span = next - t;
+                let radius = robot.spec.body_radius;
+                path.clear();
+                let mut free = a.state;
+                let mut length = 0.0;
+                let offset = robot.spec.com_offset.abs();
+                let start_heading = a.heading;
+                let mut heading = start_heading;
+                // A robot in contact checks every step anyway: it takes them once, below.
+                for _ in 0..if a.contact { 0 } else { n } {
+                    let next;
+                    (next, heading) = Integrator::Rk4.step_from(robot, &free, e, h, heading);
+                    let (dx, dy) = (next.x - free.x, next.y - free.y);
+                    length += (dx * dx + dy * dy).sqrt() + offset * (next.phi - free.phi).abs();
+                    free = next;
+                    path.push((free, heading));
+                }
+                let margin = length + world.max_moving_speed() * span;
+                let start = robot.axle_center(&a.state);
+                // One walk of the grids a period: what lies within reach of every check below. A
+                // stopped robot starts again from rest, so its B seldom gets further than the free
+                // path; if it does, the grids are asked again (see `Surroundings`).
+                let within = (radius + RELEASE + length + 0.25 * radius).max(radius + margin);
+                around.gather(world, bodies, start, if within.is_finite() { within } else { 0.0 });
+                let clear =
+                    !a.contact && margin.is_finite() && !around.touches(world, t, bodies, start, radius + margin);
+                let mut power = robot.power(&a.state, e);
+                // The free steps stand until a step is stopped; from then on each is taken anew.
+                let mut stopped = a.contact;
+                let mut heading = start_heading;
+                for j in 1..=n {
+                    let now = t + j as f64 * h;
+                    let before = a.state;
+                    let moved;
+                    (moved, heading) = if stopped {
+                        Integrator::Rk4.step_from(robot, &before, e, h, heading)
+                    } else {
+                        path[j - 1]
+                    };
+                    let (after, blocked) = if clear {
+                        (moved, false)
+                    } else {
+                        resolve(robot, &before, moved, |b| around.touches(world, now, bodies, b, radius))
+                    };
+                    stopped |= blocked;
+                    if let Some((variable, value)) = after.first_non_finite() {
+                        a.error = Some(RunError::NonFinite {
+                            robot: setup.name.clone(),
+                            variable,
+                            value,
+                            time: now,
+                            step: k * n + j,
+                        });
+                        return;
                     }
-                    let margin = length + world.max_moving_speed() * span;
-                    let start = robot.axle_center(&a.state);
-                    // One walk of the grids a period: what lies within reach of every check below. A
-                    // stopped robot starts again from rest, so its B seldom gets further than the free
-                    // path; if it does, the grids are asked again (see `Surroundings`).
-                    let within = (radius + RELEASE + length + 0.25 * radius).max(radius + margin);
-                    around.gather(world, bodies, start, if within.is_finite() { within } else { 0.0 });
-                    let clear =
-                        !a.contact && margin.is_finite() && !around.touches(world, t, bodies, start, radius + margin);
-                    let mut power = robot.power(&a.state, e);
-                    // The free steps stand until a step is stopped; from then on each is taken anew.
-                    let mut stopped = a.contact;
-                    let mut heading = start_heading;
-                    for j in 1..=n {
-                        let now = t + j as f64 * h;
-                        let before = a.state;
-                        let moved;
-                        (moved, heading) = if stopped {
-                            Integrator::Rk4.step_from(robot, &before, e, h, heading)
-                        } else {
-                            path[j - 1]
-                        };
-                        let (after, blocked) = if clear {
-                            (moved, false)
-                        } else {
-                            resolve(robot, &before, moved, |b| around.touches(world, now, bodies, b, radius))
-                        };
-                        stopped |= blocked;
-                        if let Some((variable, value)) = after.first_non_finite() {
-                            a.error = Some(RunError::NonFinite {
-                                robot: setup.name.clone(),
-                                variable,
-                                value,
-                                time: now,
-                                step: k * n + j,
-                            });
-                            return;
-                        }
-                        let power_after = robot.power(&after, e);
-                        energy += 0.5 * h * (power + power_after);
-                        power = power_after;
-                        let (dx, dy) = (after.x - before.x, after.y - before.y);
-                        a.record.distance += (dx * dx + dy * dy).sqrt();
-                        if blocked && !a.contact {
-                            a.record.collisions += 1;
-                            a.record.events.push(Event {
-                                t: now,
-                                kind: EventKind::Collision,
-                                name: "obstacle".into(),
-                            });
-                        }
-                        a.contact = blocked
-                            || (a.contact
-                                && around.touches(world, now, bodies, robot.axle_center(&after), radius + RELEASE));
-                        a.state = after;
+                    let power_after = robot.power(&after, e);
+                    energy += 0.5 * h * (power + power_after);
+                    power = power_after;
+                    let (dx, dy) = (after.x - before.x, after.y - before.y);
+                    a.record.distance += (dx * dx + dy * dy).sqrt();
+                    if blocked && !a.contact {
+                        a.record.collisions += 1;
+                        a.record.events.push(Event {
+                            t: now,
+                            kind: EventKind::Collision,
+                            name: "obstacle".into(),
+                        });
                     }
-                    a.record.energy += energy;
-                    let b = robot.axle_center(&a.state);
-                    let on = world.chargers.iter().position(|c| (b - c.centre).norm() <= c.radius);
-                    match (a.charging, on) {
-                        (None, Some(c)) => a.record.events.push(Event {
+                    a.contact = blocked
+                        || (a.contact
+                            && around.touches(world, now, bodies, robot.axle_center(&after), radius + RELEASE));
+                    a.state = after;
+                }
+                a.record.energy += energy;
+                let b = robot.axle_center(&a.state);
+                let on = world.chargers.iter().position(|c| (b - c.centre).norm() <= c.radius);
+                match (a.charging, on) {
+                    (None, Some(c)) => a.record.events.push(Event {
+                        t: next,
+                        kind: EventKind::ChargingStarted,
+                        name: format!("charger_{c}"),
+                    }),
+                    (Some(c), None) => a.record.events.push(Event {
+                        t: next,
+                        kind: EventKind::ChargingFinished,
+                        name: format!("charger_{c}"),
+                    }),
+                    _ => {}
+                }
+                a.charging = on;
+                let charge_w = on.map_or(0.0, |c| world.chargers[c].power);
+                a.controller.update_drives(&a.values, next - t, energy, charge_w);
+                if let Some(g) = setup.goals.get(a.goal) {
+                    if (*g - b).norm() <= setup.goal_tolerance {
+                        a.record.events.push(Event {
                             t: next,
-                            kind: EventKind::ChargingStarted,
-                            name: format!("charger_{c}"),
-                        }),
-                        (Some(c), None) => a.record.events.push(Event {
-                            t: next,
-                            kind: EventKind::ChargingFinished,
-                            name: format!("charger_{c}"),
-                        }),
-                        _ => {}
+                            kind: EventKind::GoalReached,
+                            name: format!("goal_{}", a.goal),
+                        });
+                        a.goal += 1;
+                        a.record.goals_reached += 1;
                     }
-                    a.charging = on;
-                    let charge_w = on.map_or(0.0, |c| world.chargers[c].power);
-                    a.controller.update_drives(&a.values, next - t, energy, charge_w);
-                    if let Some(g) = setup.goals.get(a.goal) {
-                        if (*g - b).norm() <= setup.goal_tolerance {
-                            a.record.events.push(Event {
-                                t: next,
-                                kind: EventKind::GoalReached,
-                                name: format!("goal_{}", a.goal),
-                            });
-                            a.goal += 1;
-                            a.record.goals_reached += 1;
-                        }
-                    }
-                },
-            )
+                }
+            })
         });
         // The first robot's error, in robot order: the same whatever the threads.
         match self.agents.iter_mut().find_map(|a| a.error.take()) {
