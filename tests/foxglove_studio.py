@@ -6,7 +6,7 @@ production web bundle inside; only the small page that mounts it is missing, and
 registry once (about 37 MB, checked against the registry's sha512) into a cache,
 ``$UTILITOR_CACHE`` or ``~/.cache/utilitor``; :func:`serving` serves the app and a run folder
 from one local address, with the HTTP range requests Foxglove's remote-file source reads an MCAP
-by; :func:`open_run` opens a run's ``run.mcap`` in it with the run's own layout.
+by; :func:`opened` opens a run's ``run.mcap`` in it, in Chromium, with the run's own layout.
 """
 
 from __future__ import annotations
@@ -140,14 +140,28 @@ def serving(run: Path) -> Iterator[str]:
             server.server_close()
 
 
-def open_run(page, url: str, run: Path) -> None:
-    """Opens ``run/run.mcap`` from the app at ``url`` with the run's ``run.layout.json`` and waits
-    until the data source lists its topics."""
+@contextlib.contextmanager
+def opened(run: Path, chromium: str) -> Iterator[tuple[object, list[str]]]:
+    """Opens ``run/run.mcap`` in the app, in ``chromium``, with the run's ``run.layout.json``, and
+    waits until the data source lists its topics; yields the Playwright page and every console
+    message as ``"TYPE: TEXT"`` (uncaught exceptions as ``"pageerror: …"``)."""
+    from playwright.sync_api import sync_playwright
+
     layout = json.loads((run / "run.layout.json").read_text())
     seed = {"id": LAYOUT_ID, "name": "utilitor run", "data": layout}
-    page.add_init_script(f"window.seedLayout = {json.dumps(seed)};")
-    page.goto(f"{url}/?ds=remote-file&ds.url={url}/run/run.mcap&layoutId={LAYOUT_ID}")
-    page.wait_for_function("document.body.innerText.includes('/tf_static')", timeout=120_000)
+    with serving(run) as url, sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+        page = browser.new_page(viewport={"width": 1400, "height": 900})
+        console: list[str] = []
+        page.on("console", lambda m: console.append(f"{m.type}: {m.text}"))
+        page.on("pageerror", lambda e: console.append(f"pageerror: {e}"))
+        page.add_init_script(f"window.seedLayout = {json.dumps(seed)};")
+        page.goto(f"{url}/?ds=remote-file&ds.url={url}/run/run.mcap&layoutId={LAYOUT_ID}")
+        page.wait_for_function("document.body.innerText.includes('/tf_static')", timeout=120_000)
+        try:
+            yield page, console
+        finally:
+            browser.close()
 
 
 def seek(page, at: float, duration: float) -> None:

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 from conftest import REPO, _cli, chromium
-from foxglove_studio import CHROMIUM_ARGS, open_run, seek, serving, topics
+from foxglove_studio import opened, seek, topics
 from mcap.reader import make_reader
 
 #: The errand past its switch to `recharge` (t ≈ 7.7 s).
@@ -30,18 +30,9 @@ def record(out: Path, duration: str) -> Path:
 @pytest.fixture(scope="module")
 def studio(tmp_path_factory):
     """(page, console messages, the run folder): the errand's log open in Foxglove Studio."""
-    from playwright.sync_api import sync_playwright
-
     run = record(tmp_path_factory.mktemp("errand"), DURATION)
-    with serving(run) as url, sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=chromium(), args=CHROMIUM_ARGS)
-        page = browser.new_page(viewport={"width": 1400, "height": 900})
-        console: list[str] = []
-        page.on("console", lambda m: console.append(f"{m.type}: {m.text}"))
-        page.on("pageerror", lambda e: console.append(f"pageerror: {e}"))
-        open_run(page, url, run)
+    with opened(run, chromium()) as (page, console):
         yield page, console, run
-        browser.close()
 
 
 def test_foxglove_reads_every_channel_with_its_schema_and_counts_every_message(studio):
@@ -83,13 +74,8 @@ def test_the_layouts_panels_show_the_run(studio):
 
 def screenshot(out: Path, at: float) -> None:
     """Opens a full errand in Foxglove, moves the playhead to ``at`` s and saves ``out``."""
-    from playwright.sync_api import sync_playwright
-
     run = record(out.parent / "foxglove-errand-run", "90")
-    with serving(run) as url, sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=chromium(), args=CHROMIUM_ARGS)
-        page = browser.new_page(viewport={"width": 1400, "height": 900})
-        open_run(page, url, run)
+    with opened(run, chromium()) as (page, _):
         page.wait_for_timeout(15_000)  # the plots read the whole file
         seek(page, at, 90.0)
         hint = page.get_by_text("Open settings to configure topics and layers.")
@@ -98,7 +84,6 @@ def screenshot(out: Path, at: float) -> None:
         page.locator("button[title='Data source']").first.click()  # fold the sidebar away
         page.wait_for_timeout(5_000)
         page.screenshot(path=out)
-        browser.close()
 
 
 if __name__ == "__main__":

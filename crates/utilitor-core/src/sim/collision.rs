@@ -1,8 +1,8 @@
 //! Contact between a robot's body and the world: the body is a disc of `body_radius` centred on
 //! the axle centre B, and it **stops** at an obstacle (it does not slide): an integration step
-//! that would bring the disc into contact moves B only as far as the contact (found by
-//! bisection to 1 µm), keeps the new heading (turning about B does not move the disc)
-//! and sets the forward speed u to 0, so the wheels stall and the motor currents rise toward
+//! that would bring the disc into contact moves B only as far as the contact (found by galloping
+//! from the free end, then bisection, to 1 µm), keeps the new heading (turning about B does not
+//! move the disc) and sets the forward speed u to 0, so the wheels stall and the motor currents rise toward
 //! E/Ra. The move is checked at points no more than a quarter of the radius apart along the
 //! step, so no wall is tunnelled through whatever the speed and step.
 
@@ -56,8 +56,7 @@ impl Surroundings {
             return touches(world, t, bodies, p, radius);
         }
         !self.shapes.iter().all(|&k| world.statics.shape_is_clear(k, p, radius))
-            || !world.maps.iter().all(|m| m.is_free(p, radius))
-            || !world.moving.iter().all(|m| m.distance(p, t) > radius)
+            || !world.is_free_beyond_statics(p, radius, t)
             || bodies.is_some_and(|(g, _)| self.discs.iter().any(|&k| g.overlaps(k, p, radius)))
     }
 }
@@ -67,7 +66,8 @@ impl Surroundings {
 pub fn resolve(robot: &Robot, before: &State, after: State, touches: impl Fn(Vec2) -> bool) -> (State, bool) {
     let radius = robot.spec.body_radius;
     let (b0, b1) = (robot.axle_center(before), robot.axle_center(&after));
-    let n = ((b1 - b0).norm() / (0.25 * radius)).ceil().max(1.0) as usize;
+    let length = (b1 - b0).norm();
+    let n = (length / (0.25 * radius)).ceil().max(1.0) as usize;
     let at = |s: f64| b0 + (b1 - b0) * s;
     let Some(k) = (1..=n).find(|&k| touches(at(k as f64 / n as f64))) else {
         return (after, false);
@@ -76,7 +76,6 @@ pub fn resolve(robot: &Robot, before: &State, after: State, touches: impl Fn(Vec
     // obstacle meets it again within a micrometre: gallop from the free end (1 µm, 2, 4 …) before
     // bisecting, so a robot in contact costs one or two tests a step, not twenty.
     let (mut free, mut hit) = ((k - 1) as f64 / n as f64, k as f64 / n as f64);
-    let length = (b1 - b0).norm();
     let mut stride = 1e-6 / length;
     while free + stride < hit {
         if touches(at(free + stride)) {

@@ -222,9 +222,13 @@ impl World {
 
     /// Whether the disc (`p`, `radius`) touches no obstacle at time `t`.
     pub fn is_free(&self, p: Vec2, radius: f64, t: f64) -> bool {
-        self.statics.is_free(p, radius)
-            && self.maps.iter().all(|m| m.is_free(p, radius))
-            && self.moving.iter().all(|m| m.distance(p, t) > radius)
+        self.statics.is_free(p, radius) && self.is_free_beyond_statics(p, radius, t)
+    }
+
+    /// Whether the disc (`p`, `radius`) touches no map cell and no moving obstacle at time `t`
+    /// (what [`World::is_free`] asks besides the static shapes).
+    pub fn is_free_beyond_statics(&self, p: Vec2, radius: f64, t: f64) -> bool {
+        self.maps.iter().all(|m| m.is_free(p, radius)) && self.moving.iter().all(|m| m.distance(p, t) > radius)
     }
 
     /// The fastest moving obstacle's speed, m/s (0 when none moves).
