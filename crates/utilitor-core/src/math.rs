@@ -1,7 +1,10 @@
 //! The few geometric types everything else uses: [`Vec2`] and [`Pose`]; and grid cell indices
-//! ([`floor`], [`cell`]) without the libm call that `f64::floor` is on baseline x86-64.
+//! ([`floor`], [`cell`]) without the libm call that `f64::floor` is on baseline x86-64; and
+//! [`lanes`], numbers of several robots side by side.
 
 use std::ops::{Add, Mul, Neg, Sub};
+
+pub mod lanes;
 
 /// ⌊x⌋ for |x| < 2⁶³ (grid coordinates): the same as `x.floor() as i64`, a cast and a compare.
 #[inline]

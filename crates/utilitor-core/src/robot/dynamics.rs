@@ -9,23 +9,29 @@
 
 use std::ops::{Add, Mul};
 
+use crate::math::lanes::{Lanes, Real};
+
 use super::dynamics_identified::IdentifiedDynamics;
 use super::dynamics_voltage::VoltageDynamics;
 
-/// The state of a differential-drive robot.
+/// The state of a differential-drive robot, in numbers `T`: `f64` for one robot ([`State`]),
+/// [`Lanes`] for several stepped side by side.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct State {
+pub struct StateOf<T> {
     /// x of the centre of mass G in the world frame, m.
-    pub x: f64,
+    pub x: T,
     /// y of the centre of mass G in the world frame, m.
-    pub y: f64,
+    pub y: T,
     /// Heading φ, rad, counter-clockwise from the world x axis.
-    pub phi: f64,
+    pub phi: T,
     /// Forward speed u of the axle centre B, m/s.
-    pub u: f64,
+    pub u: T,
     /// Yaw rate ω, rad/s.
-    pub omega: f64,
+    pub omega: T,
 }
+
+/// The state of one robot.
+pub type State = StateOf<f64>;
 
 impl State {
     /// The names of the state variables, in order.
@@ -46,11 +52,44 @@ impl State {
     }
 }
 
-impl Add for State {
-    type Output = State;
-    #[inline]
-    fn add(self, o: State) -> State {
+impl<const L: usize> StateOf<Lanes<L>> {
+    /// L states side by side.
+    #[inline(always)]
+    pub fn of(states: &[State; L]) -> Self {
+        StateOf {
+            x: Lanes::from_fn(|l| states[l].x),
+            y: Lanes::from_fn(|l| states[l].y),
+            phi: Lanes::from_fn(|l| states[l].phi),
+            u: Lanes::from_fn(|l| states[l].u),
+            omega: Lanes::from_fn(|l| states[l].omega),
+        }
+    }
+
+    /// The state in lane `l`.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> State {
         State {
+            x: self.x.0[l],
+            y: self.y.0[l],
+            phi: self.phi.0[l],
+            u: self.u.0[l],
+            omega: self.omega.0[l],
+        }
+    }
+
+    /// Sets the state in lane `l`.
+    #[inline(always)]
+    pub fn set_lane(&mut self, l: usize, s: State) {
+        (self.x.0[l], self.y.0[l], self.phi.0[l]) = (s.x, s.y, s.phi);
+        (self.u.0[l], self.omega.0[l]) = (s.u, s.omega);
+    }
+}
+
+impl<T: Real> Add for StateOf<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        StateOf {
             x: self.x + o.x,
             y: self.y + o.y,
             phi: self.phi + o.phi,
@@ -60,11 +99,11 @@ impl Add for State {
     }
 }
 
-impl Mul<f64> for State {
-    type Output = State;
-    #[inline]
-    fn mul(self, k: f64) -> State {
-        State {
+impl<T: Real> Mul<f64> for StateOf<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, k: f64) -> Self {
+        StateOf {
             x: self.x * k,
             y: self.y * k,
             phi: self.phi * k,
@@ -111,8 +150,8 @@ pub trait Dynamics {
 
 /// The kinematics of G, eq. (3): ẋ = u·cos φ − b·ω·sin φ, ẏ = u·sin φ + b·ω·cos φ, φ̇ = ω.
 /// Returns (ẋ, ẏ, φ̇) for the offset b from B to G, given `(s, c)` = (sin φ, cos φ).
-#[inline]
-pub fn kinematics(state: &State, b: f64, (s, c): (f64, f64)) -> (f64, f64, f64) {
+#[inline(always)]
+pub fn kinematics<T: Real>(state: &StateOf<T>, b: T, (s, c): (T, T)) -> (T, T, T) {
     (
         state.u * c - b * state.omega * s,
         state.u * s + b * state.omega * c,

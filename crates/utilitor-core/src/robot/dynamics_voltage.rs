@@ -12,8 +12,10 @@
 //! a3 = Ra/ka·m·b [V·s²/m], a4 = Ra/ka·(ka·kb/Ra + De) [V·s/rad].
 //! No wheel slip (ū = 0) and no motor inductance are assumed, as in the paper.
 
-use super::dynamics::{kinematics, Dynamics, ModelInfo, State, Voltages};
+use super::dynamics::{kinematics, Dynamics, ModelInfo, State, StateOf, Voltages};
+use super::integrator::Field;
 use super::motor::Motor;
+use crate::math::lanes::{Lanes, Real};
 
 /// The derived constants a1…a4 of eq. (6).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,21 +44,35 @@ pub struct VoltageDynamics {
     /// b, offset from B to G along the heading, m.
     pub com_offset: f64,
     /// The six coefficients of u̇ and ω̇, worked out once (a step takes four derivatives).
-    rates: Rates,
+    rates: Rates<f64>,
 }
 
 /// u̇ = uww·ω² − uu·u + ue·E_u and ω̇ = −wuw·u·ω − ww·ω + we·E_ω: eq. (6)'s coefficients.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Rates {
-    uww: f64,
-    uu: f64,
-    ue: f64,
-    wuw: f64,
-    ww: f64,
-    we: f64,
+struct Rates<T> {
+    uww: T,
+    uu: T,
+    ue: T,
+    wuw: T,
+    ww: T,
+    we: T,
 }
 
-impl Rates {
+/// Eq. (6) with the coefficients `r`, the offset `b` and the inputs (E_u, E_ω), given `heading`
+/// = (sin φ, cos φ): for one robot or for lanes of them.
+#[inline(always)]
+fn eq6<T: Real>(r: &Rates<T>, b: T, s: &StateOf<T>, (e_u, e_omega): (T, T), heading: (T, T)) -> StateOf<T> {
+    let (x, y, phi) = kinematics(s, b, heading);
+    StateOf {
+        x,
+        y,
+        phi,
+        u: r.uww * s.omega * s.omega - r.uu * s.u + r.ue * e_u,
+        omega: -r.wuw * s.u * s.omega - r.ww * s.omega + r.we * e_omega,
+    }
+}
+
+impl Rates<f64> {
     fn of(c: Constants, r: f64, rh: f64, d: f64) -> Self {
         let Constants { a1, a2, a3, a4 } = c;
         Rates {
@@ -132,21 +148,41 @@ impl VoltageDynamics {
 impl Dynamics for VoltageDynamics {
     #[inline]
     fn derivative_at(&self, s: &State, e: Voltages, heading: (f64, f64)) -> State {
-        let Rates {
-            uww,
-            uu,
-            ue,
-            wuw,
-            ww,
-            we,
-        } = self.rates;
-        let (x, y, phi) = kinematics(s, self.com_offset, heading);
-        State {
-            x,
-            y,
-            phi,
-            u: uww * s.omega * s.omega - uu * s.u + ue * e.e_u(),
-            omega: -wuw * s.u * s.omega - ww * s.omega + we * e.e_omega(),
+        eq6(&self.rates, self.com_offset, s, (e.e_u(), e.e_omega()), heading)
+    }
+}
+
+/// L robots of eq. (6), each under its held voltages, to be stepped side by side in SIMD lanes:
+/// lane l computes exactly what robot l's [`VoltageDynamics`] does.
+#[derive(Debug, Clone, Copy)]
+pub struct VoltageLanes<const L: usize> {
+    rates: Rates<Lanes<L>>,
+    com_offset: Lanes<L>,
+    inputs: (Lanes<L>, Lanes<L>),
+}
+
+impl<const L: usize> VoltageLanes<L> {
+    /// The robots `models`, robot l under the voltages `e[l]`.
+    pub fn new(models: [&VoltageDynamics; L], e: &[Voltages; L]) -> Self {
+        let lanes = |f: fn(&Rates<f64>) -> f64| Lanes::from_fn(|l| f(&models[l].rates));
+        VoltageLanes {
+            rates: Rates {
+                uww: lanes(|r| r.uww),
+                uu: lanes(|r| r.uu),
+                ue: lanes(|r| r.ue),
+                wuw: lanes(|r| r.wuw),
+                ww: lanes(|r| r.ww),
+                we: lanes(|r| r.we),
+            },
+            com_offset: Lanes::from_fn(|l| models[l].com_offset),
+            inputs: (Lanes::from_fn(|l| e[l].e_u()), Lanes::from_fn(|l| e[l].e_omega())),
         }
+    }
+}
+
+impl<const L: usize> Field<Lanes<L>> for VoltageLanes<L> {
+    #[inline(always)]
+    fn at(&self, s: &StateOf<Lanes<L>>, heading: (Lanes<L>, Lanes<L>)) -> StateOf<Lanes<L>> {
+        eq6(&self.rates, self.com_offset, s, self.inputs, heading)
     }
 }

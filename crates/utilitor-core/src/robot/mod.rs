@@ -21,10 +21,10 @@ pub mod spec;
 pub mod vehicle;
 
 pub use driver::Driver;
-pub use dynamics::{kinematics, Dynamics, Model, ModelInfo, State, Voltages, MODELS};
+pub use dynamics::{kinematics, Dynamics, Model, ModelInfo, State, StateOf, Voltages, MODELS};
 pub use dynamics_identified::IdentifiedDynamics;
-pub use dynamics_voltage::{Constants, VoltageDynamics};
-pub use integrator::Integrator;
+pub use dynamics_voltage::{Constants, VoltageDynamics, VoltageLanes};
+pub use integrator::{Field, Held, Integrator, Stepped};
 pub use motor::Motor;
 pub use preset::{Preset, PRESETS};
 pub use spec::{DriverSpec, ModelKey, MotorSpec, RobotSpec};

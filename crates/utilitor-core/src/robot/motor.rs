@@ -10,6 +10,8 @@
 //! constants are referred to the wheel as ka·n, kb·n and Ie + n²·J (J the rotor inertia);
 //! Ra is unchanged and De is given at the wheel. A gearbox is lossless here.
 
+use crate::math::lanes::Real;
+
 /// Motor and wheel constants, referred to the wheel shaft.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Motor {
@@ -55,7 +57,7 @@ impl Motor {
     /// Armature current i = (E − kb·ω_w)/Ra, A, at voltage `e` and wheel speed `omega_wheel`.
     #[inline]
     pub fn current(&self, e: f64, omega_wheel: f64) -> f64 {
-        (e - self.back_emf_constant * omega_wheel) / self.resistance
+        armature_current(e, omega_wheel, self.back_emf_constant, self.resistance)
     }
 
     /// Torque on the wheel, eq. (4): τ = ka·i, N·m.
@@ -67,4 +69,10 @@ impl Motor {
     pub fn stall_current(&self, e: f64) -> f64 {
         e / self.resistance
     }
+}
+/// The armature current i = (E − kb·ω_w)/Ra, A, in numbers `T`: one motor's `f64`, or
+/// [`Lanes`](crate::math::lanes::Lanes) of motors.
+#[inline(always)]
+pub fn armature_current<T: Real>(e: T, omega_wheel: T, kb: T, ra: T) -> T {
+    (e - kb * omega_wheel) / ra
 }

@@ -2,11 +2,12 @@
 //! assembled from a [`RobotSpec`].
 
 use super::driver::Driver;
-use super::dynamics::{Dynamics, Model, State, Voltages};
+use super::dynamics::{Dynamics, Model, State, StateOf, Voltages};
 use super::dynamics_identified::IdentifiedDynamics;
 use super::dynamics_voltage::VoltageDynamics;
-use super::motor::Motor;
+use super::motor::{armature_current, Motor};
 use super::spec::{ModelKey, RobotSpec};
+use crate::math::lanes::Real;
 use crate::math::Vec2;
 use crate::sensing::Sensors;
 
@@ -101,8 +102,7 @@ impl Robot {
     /// Wheel angular speeds ω_r,l = (u ± d·ω/2)/r, rad/s.
     #[inline]
     pub fn wheel_speeds(&self, s: &State) -> (f64, f64) {
-        let (r, d) = (self.spec.wheel_radius, self.spec.wheel_separation);
-        ((s.u + 0.5 * d * s.omega) / r, (s.u - 0.5 * d * s.omega) / r)
+        wheel_speeds(s, self.spec.wheel_radius, self.spec.wheel_separation)
     }
 
     /// Wheel speeds, currents, power and the axle centre at state `s` under voltages `e`.
@@ -121,8 +121,19 @@ impl Robot {
     /// Electrical power into both motors, ΣE·i, W (what [`Robot::sample`] gives, without the rest).
     #[inline]
     pub fn power(&self, s: &State, e: Voltages) -> f64 {
-        let (wr, wl) = self.wheel_speeds(s);
-        e.right * self.motor.current(e.right, wr) + e.left * self.motor.current(e.left, wl)
+        electrical_power(s, (e.right, e.left), self.geometry(), self.armature())
+    }
+
+    /// (r, d): the wheel radius and the wheel separation, m.
+    #[inline]
+    pub fn geometry(&self) -> (f64, f64) {
+        (self.spec.wheel_radius, self.spec.wheel_separation)
+    }
+
+    /// (kb, Ra): the motors' back-EMF constant at the wheel, V·s/rad, and armature resistance, Ω.
+    #[inline]
+    pub fn armature(&self) -> (f64, f64) {
+        (self.motor.back_emf_constant, self.motor.resistance)
     }
 
     /// The fastest time constant of the speed dynamics, s: min(τ_u, τ_ω) for eq. (6)
@@ -144,6 +155,21 @@ impl Robot {
             }
         }
     }
+}
+
+/// Wheel angular speeds ω_r,l = (u ± d·ω/2)/r, rad/s, on wheels of radius `r`, `d` apart, in
+/// numbers `T` (one robot, or [`Lanes`](crate::math::lanes::Lanes) of robots).
+#[inline(always)]
+pub fn wheel_speeds<T: Real>(s: &StateOf<T>, r: T, d: T) -> (T, T) {
+    ((s.u + d * 0.5 * s.omega) / r, (s.u - d * 0.5 * s.omega) / r)
+}
+
+/// Electrical power into both motors, ΣE·i = E_r·i_r + E_l·i_l, W, at state `s` under (E_r, E_l),
+/// for wheels (r, d) and motors (kb, Ra), in numbers `T`.
+#[inline(always)]
+pub fn electrical_power<T: Real>(s: &StateOf<T>, (er, el): (T, T), (r, d): (T, T), (kb, ra): (T, T)) -> T {
+    let (wr, wl) = wheel_speeds(s, r, d);
+    er * armature_current(er, wr, kb, ra) + el * armature_current(el, wl, kb, ra)
 }
 
 impl Dynamics for Robot {

@@ -3,6 +3,7 @@
 //! - [`timing`]: control periods, zero-order hold and integration steps ([`Timing`]).
 //! - [`drive`]: a robot under a voltage schedule, open loop ([`drive()`](drive::drive)).
 //! - [`collision`]: the body stops at obstacles; contacts are counted.
+//! - [`stepper`]: robots stepped side by side in SIMD lanes ([`stepper::Stepper`]).
 //! - [`scenario`]: scenario files and the built-ins ([`Scenario`]).
 //! - [`run`]: a scenario run — sense, decide, move — and its [`Record`].
 //! - [`trajectory`]: the recorded columns ([`Trajectory`], [`COLUMNS`]).
@@ -13,6 +14,7 @@ pub mod drive;
 pub mod error;
 pub mod run;
 pub mod scenario;
+pub mod stepper;
 pub mod timing;
 pub mod trajectory;
 

@@ -10,11 +10,12 @@ use rayon::prelude::*;
 use super::collision::{resolve, touches, Surroundings, RELEASE};
 use super::error::RunError;
 use super::scenario::Scenario;
+use super::stepper::{Group, Stepper, LANES};
 use crate::behaviour::script::Change;
 use crate::behaviour::stimulus::{bearing, wander, Builtin};
 use crate::behaviour::{Callbacks, Controller, Decision, Dof};
 use crate::math::{Frame, Pose, Vec2};
-use crate::robot::{Integrator, Robot, State, Voltages};
+use crate::robot::{Robot, State, Voltages};
 use crate::sensing::rng::Stream;
 use crate::sensing::{Body, Reading, Scene, Sensor, SensorState};
 use crate::world::DiscGrid;
@@ -161,13 +162,28 @@ struct Agent {
     heading: (f64, f64),
 }
 
-/// What the robot being moved on a thread works in: one per thread, reused period after period.
+/// What the robots being moved on a thread work in: one per thread, reused period after period.
 #[derive(Default)]
 struct Scratch {
-    /// The steps of the period before contact checks, with their (sin φ, cos φ).
-    free_steps: Vec<(State, (f64, f64))>,
-    /// What the robot may touch during the period.
-    around: Surroundings,
+    /// The steps of the period before contact checks, with their (sin φ, cos φ), a group a step.
+    free_steps: Vec<Group>,
+    /// What each lane's robot may touch during the period.
+    around: [Surroundings; LANES],
+}
+
+/// Where a robot's move through a period stands.
+#[derive(Default, Clone, Copy)]
+struct Moving {
+    /// Not stopped by an error.
+    live: bool,
+    /// No step of the period can touch anything.
+    clear: bool,
+    /// A step was stopped: every later one is taken anew.
+    stopped: bool,
+    /// ΣE·i at the last step, W.
+    power: f64,
+    /// Electrical energy of the period so far, J.
+    energy: f64,
 }
 
 thread_local! {
@@ -631,126 +647,160 @@ impl Engine {
         self.k += 1;
         self.last_t = t;
         let Some(next) = next else { return Ok(()) };
-        // Move, in parallel, against the snapshot of the other robots.
+        // Move, in parallel, against the snapshot of the other robots: in groups of LANES whose
+        // steps are taken side by side (`Stepper`); each robot's checks are its own.
         let (n, h) = timing.substeps(next - t);
-        self.agents.par_iter_mut().enumerate().for_each(|(i, a)| {
+        let span = next - t;
+        self.agents.par_chunks_mut(LANES).enumerate().for_each(|(c, agents)| {
             SCRATCH.with_borrow_mut(|scratch| {
-                let Scratch {
-                    free_steps: path,
-                    around,
-                } = scratch;
-                let setup = &scenario.robots[i];
-                let robot: &Robot = &setup.robot;
-                let bodies = Some((grid, i));
-                let e = a.voltages;
-                let mut energy = 0.0;
+                let Scratch { free_steps, around } = scratch;
+                let (first, len) = (c * LANES, agents.len());
+                let setups = &scenario.robots[first..first + len];
+                let stepper = Stepper::new(len, |l| &setups[l].robot, |l| agents[l].voltages);
+                let mut at = Group::of(|l| {
+                    let a = &agents[l.min(len - 1)];
+                    (a.state, a.heading)
+                });
                 // The period's steps, free of obstacles. Every B on the way lies within the path's
                 // length of where B starts (a step moves B by at most |ΔG| + |b|·|Δφ|, so no
                 // trigonometry is needed), and a moving obstacle comes at most its speed × the period
                 // nearer: when that grown disc touches nothing (the other robots as they were at the
                 // start, like every check of the period), no step can touch anything and the steps
-                // stand as they are; otherwise each step is checked and stopped at contact.
-                let span = next - t;
-                let radius = robot.spec.body_radius;
-                path.clear();
-                let mut free = a.state;
-                let mut length = 0.0;
-                let offset = robot.spec.com_offset.abs();
-                let start_heading = a.heading;
-                let mut heading = start_heading;
-                // A robot in contact checks every step anyway: it takes them once, below.
-                for _ in 0..if a.contact { 0 } else { n } {
-                    let next;
-                    (next, heading) = Integrator::Rk4.step_from(robot, &free, e, h, heading);
-                    let (dx, dy) = (next.x - free.x, next.y - free.y);
-                    length += (dx * dx + dy * dy).sqrt() + offset * (next.phi - free.phi).abs();
-                    free = next;
-                    path.push((free, heading));
+                // stand as they are; otherwise each step is checked and stopped at contact. A robot
+                // in contact checks every step anyway: it takes them once, below.
+                let mut length = [0.0; LANES];
+                if agents.iter().any(|a| !a.contact) {
+                    free_steps.resize(n.max(free_steps.len()), at);
+                    let mut free = at;
+                    for path in &mut free_steps[..n] {
+                        let next = stepper.step(&free, h);
+                        for l in (0..len).filter(|&l| !agents[l].contact) {
+                            let ((p, _), (q, _)) = (free.lane(l), next.lane(l));
+                            let (dx, dy) = (q.x - p.x, q.y - p.y);
+                            let offset = setups[l].robot.spec.com_offset.abs();
+                            length[l] += (dx * dx + dy * dy).sqrt() + offset * (q.phi - p.phi).abs();
+                        }
+                        (free, *path) = (next, next);
+                    }
                 }
-                let margin = length + world.max_moving_speed() * span;
-                let start = robot.axle_center(&a.state);
-                // One walk of the grids a period: what lies within reach of every check below. A
-                // stopped robot starts again from rest, so its B seldom gets further than the free
-                // path; if it does, the grids are asked again (see `Surroundings`).
-                let within = (radius + RELEASE + length + 0.25 * radius).max(radius + margin);
-                around.gather(world, bodies, start, if within.is_finite() { within } else { 0.0 });
-                let clear =
-                    !a.contact && margin.is_finite() && !around.touches(world, t, bodies, start, radius + margin);
-                let mut power = robot.power(&a.state, e);
-                // The free steps stand until a step is stopped; from then on each is taken anew.
-                let mut stopped = a.contact;
-                let mut heading = start_heading;
+                let mut moving: [Moving; LANES] = Default::default();
+                let power = stepper.power(&at);
+                for (l, a) in agents.iter().enumerate() {
+                    let robot: &Robot = &setups[l].robot;
+                    let radius = robot.spec.body_radius;
+                    let bodies = Some((grid, first + l));
+                    let margin = length[l] + world.max_moving_speed() * span;
+                    let start = robot.axle_center(&a.state);
+                    // One walk of the grids a period: what lies within reach of every check below.
+                    // A stopped robot starts again from rest, so its B seldom gets further than the
+                    // free path; if it does, the grids are asked again (see `Surroundings`).
+                    let within = (radius + RELEASE + length[l] + 0.25 * radius).max(radius + margin);
+                    around[l].gather(world, bodies, start, if within.is_finite() { within } else { 0.0 });
+                    moving[l] = Moving {
+                        live: true,
+                        clear: !a.contact
+                            && margin.is_finite()
+                            && !around[l].touches(world, t, bodies, start, radius + margin),
+                        // The free steps stand until a step is stopped; from then on each is taken anew.
+                        stopped: a.contact,
+                        power: power.0[l],
+                        energy: 0.0,
+                    };
+                }
                 for j in 1..=n {
                     let now = t + j as f64 * h;
-                    let before = a.state;
-                    let moved;
-                    (moved, heading) = if stopped {
-                        Integrator::Rk4.step_from(robot, &before, e, h, heading)
+                    let stepped = if moving.iter().any(|m| m.live && m.stopped) {
+                        stepper.step(&at, h)
                     } else {
-                        path[j - 1]
+                        at
                     };
-                    let (after, blocked) = if clear {
-                        (moved, false)
-                    } else {
-                        resolve(robot, &before, moved, |b| around.touches(world, now, bodies, b, radius))
-                    };
-                    stopped |= blocked;
-                    if let Some((variable, value)) = after.first_non_finite() {
-                        a.error = Some(RunError::NonFinite {
-                            robot: setup.name.clone(),
-                            variable,
-                            value,
-                            time: now,
-                            step: k * n + j,
-                        });
-                        return;
+                    for (l, a) in agents.iter_mut().enumerate() {
+                        let m = &mut moving[l];
+                        if !m.live {
+                            continue;
+                        }
+                        let setup = &setups[l];
+                        let robot: &Robot = &setup.robot;
+                        let (radius, bodies) = (robot.spec.body_radius, Some((grid, first + l)));
+                        let before = a.state;
+                        let (moved, heading) = if m.stopped {
+                            stepped.lane(l)
+                        } else {
+                            free_steps[j - 1].lane(l)
+                        };
+                        let (after, blocked) = if m.clear {
+                            (moved, false)
+                        } else {
+                            resolve(robot, &before, moved, |b| {
+                                around[l].touches(world, now, bodies, b, radius)
+                            })
+                        };
+                        m.stopped |= blocked;
+                        if let Some((variable, value)) = after.first_non_finite() {
+                            a.error = Some(RunError::NonFinite {
+                                robot: setup.name.clone(),
+                                variable,
+                                value,
+                                time: now,
+                                step: k * n + j,
+                            });
+                            m.live = false;
+                            continue;
+                        }
+                        let (dx, dy) = (after.x - before.x, after.y - before.y);
+                        a.record.distance += (dx * dx + dy * dy).sqrt();
+                        if blocked && !a.contact {
+                            a.record.collisions += 1;
+                            a.record.events.push(Event {
+                                t: now,
+                                kind: EventKind::Collision,
+                                name: "obstacle".into(),
+                            });
+                        }
+                        a.contact = blocked
+                            || (a.contact
+                                && around[l].touches(world, now, bodies, robot.axle_center(&after), radius + RELEASE));
+                        a.state = after;
+                        at.set(l, (after, heading));
                     }
-                    let power_after = robot.power(&after, e);
-                    energy += 0.5 * h * (power + power_after);
-                    power = power_after;
-                    let (dx, dy) = (after.x - before.x, after.y - before.y);
-                    a.record.distance += (dx * dx + dy * dy).sqrt();
-                    if blocked && !a.contact {
-                        a.record.collisions += 1;
-                        a.record.events.push(Event {
-                            t: now,
-                            kind: EventKind::Collision,
-                            name: "obstacle".into(),
-                        });
+                    let power = stepper.power(&at);
+                    for (m, p) in moving.iter_mut().zip(power.0).filter(|(m, _)| m.live) {
+                        m.energy += 0.5 * h * (m.power + p);
+                        m.power = p;
                     }
-                    a.contact = blocked
-                        || (a.contact
-                            && around.touches(world, now, bodies, robot.axle_center(&after), radius + RELEASE));
-                    a.state = after;
                 }
-                a.record.energy += energy;
-                let b = robot.axle_center(&a.state);
-                let on = world.chargers.iter().position(|c| (b - c.centre).norm() <= c.radius);
-                match (a.charging, on) {
-                    (None, Some(c)) => a.record.events.push(Event {
-                        t: next,
-                        kind: EventKind::ChargingStarted,
-                        name: format!("charger_{c}"),
-                    }),
-                    (Some(c), None) => a.record.events.push(Event {
-                        t: next,
-                        kind: EventKind::ChargingFinished,
-                        name: format!("charger_{c}"),
-                    }),
-                    _ => {}
-                }
-                a.charging = on;
-                let charge_w = on.map_or(0.0, |c| world.chargers[c].power);
-                a.controller.update_drives(&a.values, next - t, energy, charge_w);
-                if let Some(g) = setup.goals.get(a.goal) {
-                    if (*g - b).norm() <= setup.goal_tolerance {
-                        a.record.events.push(Event {
+                for (l, a) in agents.iter_mut().enumerate().filter(|(l, _)| moving[*l].live) {
+                    let setup = &setups[l];
+                    let energy = moving[l].energy;
+                    a.record.energy += energy;
+                    let b = setup.robot.axle_center(&a.state);
+                    let on = world.chargers.iter().position(|c| (b - c.centre).norm() <= c.radius);
+                    match (a.charging, on) {
+                        (None, Some(c)) => a.record.events.push(Event {
                             t: next,
-                            kind: EventKind::GoalReached,
-                            name: format!("goal_{}", a.goal),
-                        });
-                        a.goal += 1;
-                        a.record.goals_reached += 1;
+                            kind: EventKind::ChargingStarted,
+                            name: format!("charger_{c}"),
+                        }),
+                        (Some(c), None) => a.record.events.push(Event {
+                            t: next,
+                            kind: EventKind::ChargingFinished,
+                            name: format!("charger_{c}"),
+                        }),
+                        _ => {}
+                    }
+                    a.charging = on;
+                    let charge_w = on.map_or(0.0, |c| world.chargers[c].power);
+                    a.controller.update_drives(&a.values, span, energy, charge_w);
+                    if let Some(g) = setup.goals.get(a.goal) {
+                        if (*g - b).norm() <= setup.goal_tolerance {
+                            a.record.events.push(Event {
+                                t: next,
+                                kind: EventKind::GoalReached,
+                                name: format!("goal_{}", a.goal),
+                            });
+                            a.goal += 1;
+                            a.record.goals_reached += 1;
+                        }
                     }
                 }
             })
