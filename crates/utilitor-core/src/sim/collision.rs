@@ -67,6 +67,9 @@ pub fn resolve(robot: &Robot, before: &State, after: State, touches: impl Fn(Vec
     let radius = robot.spec.body_radius;
     let (b0, b1) = (robot.axle_center(before), robot.axle_center(&after));
     let length = (b1 - b0).norm();
+    if !length.is_finite() {
+        return (after, false); // a state gone non-finite is the run's error, not a contact
+    }
     let n = (length / (0.25 * radius)).ceil().max(1.0) as usize;
     let at = |s: f64| b0 + (b1 - b0) * s;
     let Some(k) = (1..=n).find(|&k| touches(at(k as f64 / n as f64))) else {
@@ -115,6 +118,20 @@ pub fn resolve(robot: &Robot, before: &State, after: State, touches: impl Fn(Vec
 mod tests {
     use super::*;
     use crate::world::{DiscGrid, Shape, ShapeGrid, WorldSpec};
+
+    #[test]
+    fn a_step_gone_non_finite_is_left_to_the_run_to_report() {
+        // Everything touches: a finite step would be stopped; an infinite one must not be
+        // searched for its contact (the samples and the gallop would never end).
+        let robot = Robot::new(crate::robot::RobotSpec::preset("ivwan").unwrap());
+        let before = State::default();
+        for x in [f64::INFINITY, f64::NAN] {
+            let after = State { x, ..before };
+            let (state, blocked) = resolve(&robot, &before, after, |_| true);
+            assert!(!blocked && state.first_non_finite().is_some());
+        }
+        assert!(resolve(&robot, &before, State { x: 0.1, ..before }, |_| true).1);
+    }
 
     #[test]
     fn surroundings_answer_as_the_grids_do() {
