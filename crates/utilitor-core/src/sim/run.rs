@@ -830,7 +830,7 @@ impl Engine {
         let Some(next) = next else { return Ok(()) };
         // Move, in parallel, against the snapshot of the other robots: in groups of LANES whose
         // steps are taken side by side (`Stepper`); each robot's checks are its own. A task
-        // takes a chunk of whole groups, several per thread.
+        // takes a chunk of whole groups, several a thread (measured: better than even groups).
         let (n, h) = timing.substeps(next - t);
         let period = Period {
             scenario,

@@ -3,7 +3,7 @@
 //! Either way each robot gets the bits it would get alone (see [`Lanes`]), so results do not
 //! depend on how robots are grouped.
 
-use crate::math::lanes::Lanes;
+use crate::math::lanes::{Lanes, Real};
 use crate::robot::vehicle::electrical_power;
 use crate::robot::{Integrator, Model, Robot, StateOf, Stepped, VoltageLanes, Voltages};
 
@@ -41,6 +41,11 @@ impl Group {
     }
 }
 
+/// Whether `len` robots fill half the lanes at least: fewer are quicker one by one.
+fn wide(len: usize) -> bool {
+    2 * len >= LANES
+}
+
 /// Steps a group of robots under their held voltages.
 pub struct Stepper<'a> {
     robots: [&'a Robot; LANES],
@@ -61,7 +66,7 @@ impl<'a> Stepper<'a> {
             Model::Voltage(m) => Some(m),
             Model::Identified(_) => None,
         });
-        let lanes = (2 * len >= LANES && models.iter().all(Option::is_some))
+        let lanes = (wide(len) && models.iter().all(Option::is_some))
             .then(|| VoltageLanes::new(models.map(|m| m.expect("every model was just checked")), &voltages));
         let pair = |f: &dyn Fn(usize) -> (f64, f64)| (Lanes::from_fn(|l| f(l).0), Lanes::from_fn(|l| f(l).1));
         let power = [
@@ -78,9 +83,17 @@ impl<'a> Stepper<'a> {
         }
     }
 
-    /// Each robot's electrical power ΣE·i in `at`, W: lane l is [`Robot::power`] of robot l.
+    /// Each robot's electrical power ΣE·i in `at`, W: lane l is [`Robot::power`] of robot l (in
+    /// lanes when they are half full at least, one by one otherwise).
     #[inline]
     pub fn power(&self, at: &Group) -> Lanes<LANES> {
+        if !wide(self.len) {
+            let mut p = Lanes::splat(0.0);
+            for l in 0..self.len {
+                p.0[l] = self.robots[l].power(&at.state.lane(l), self.voltages[l]);
+            }
+            return p;
+        }
         let [e, wheels, motors] = self.power;
         electrical_power(&at.state, e, wheels, motors)
     }
