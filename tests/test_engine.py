@@ -19,6 +19,63 @@ def test_same_seed_same_timeline_on_1_2_and_8_threads(tmp_path):
     assert texts[0] == texts[1] == texts[2]
 
 
+CROWD = """\
+scenario: {name: crowd, duration: 2.0, seed: 3, control_period: 0.05, dt: 0.001}
+world:
+  bounds: [-5, -5, 5, 5]
+  circles: [{center: [1, 1], radius: 0.5}, {center: [-2, 2], radius: 0.4}]
+  boxes: [{center: [2, -2], size: [0.8, 0.8], yaw: 0.3}]
+robots:
+  - name: v
+    count: COUNT_V
+    placement: random_free
+    robot:
+      preset: ROBOT_V
+      body_radius: 0.2
+      sensors:
+        - {name: r, type: sonar_array, array: ring-8, rays: 3, field_of_view: 0.3, min_range: 0.01, max_range: 3.0}
+    behaviour:
+      stimuli: [{name: front, min: [r_0, r_1, r_7]}, {name: balance, difference: [r_2, r_6]}]
+      patterns:
+        - name: forward
+          stimulus: front
+          dof: translate
+          response: {linear: {from: [0.0, 0.0], to: [2.0, 0.9]}}
+          utility: {constant: 1.0}
+        - name: turn
+          stimulus: balance
+          dof: rotate
+          response: {linear: {from: [-2.0, -0.7], to: [2.0, 0.7]}}
+          utility: {constant: 1.0}
+      packets: [{name: avoid, patterns: [forward, turn]}]
+      scripts: [{name: default, packets: [avoid]}]
+  - name: i
+    count: 37
+    placement: random_free
+    robot: {preset: pioneer-p3dx, model: identified, body_radius: 0.2}
+    behaviour:
+      patterns: [{name: go, stimulus: time, dof: translate, response: {constant: 0.7}, utility: {constant: 1.0}}]
+      packets: [{name: go, patterns: [go]}]
+      scripts: [{name: default, packets: [go]}]
+"""
+
+
+@pytest.mark.parametrize("robot", ["pioneer-p3dx", "ivwan"])
+def test_how_robots_are_grouped_into_lanes_changes_no_bit(tmp_path, robot):
+    # 203 voltage-model robots (stepped eight at a time in SIMD lanes) and 37 of the identified
+    # model (one by one), crowded so that many are in contact: each thread count cuts them into
+    # other chunks and groups (56, 24 and 8 robots a chunk), and moves a different number alone.
+    f = tmp_path / "crowd.yaml"
+    f.write_text(CROWD.replace("COUNT_V", "203").replace("ROBOT_V", robot))
+    texts = []
+    for threads in (1, 2, 8):
+        run = utilitor.run(f, threads=threads)
+        texts.append(run.write_timeline(tmp_path / f"t{threads}.csv").read_bytes())
+    assert texts[0] == texts[1] == texts[2]
+    summary = run.summary()
+    assert sum(r["collisions"] for r in summary["robots"]) > 20, "the crowd must press on things"
+
+
 def test_random_free_placement_overlaps_nothing():
     run = utilitor.run("wander", robots=60, duration=0.05)
     world = run.scenario.world
