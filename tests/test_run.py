@@ -129,6 +129,30 @@ def test_run_writes_summary_timeline_and_pictures(cli, tmp_path):
         assert (tmp_path / "o" / name).stat().st_size > 1000, name
 
 
+def test_a_crowd_is_drawn_with_one_legend_entry_for_its_paths(tmp_path, monkeypatch):
+    # A legend of 200 "hobby_k: path" entries left the map no room (matplotlib warned that the
+    # axes collapsed to zero); a crowd's paths get one entry.
+    import warnings
+
+    from matplotlib.axes import Axes
+    from utilitor import plot
+
+    labels = []
+    legend = Axes.legend
+
+    def spy(ax, *args, **kwargs):
+        drawn = legend(ax, *args, **kwargs)
+        labels.extend(t.get_text() for t in drawn.get_texts())
+        return drawn
+
+    monkeypatch.setattr(Axes, "legend", spy)
+    run = utilitor.run("wander", robots=200, duration=0.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plot.run_path(run, tmp_path / "path.png")
+    assert [x for x in labels if "path" in x] == ["200 robots: paths"], labels
+
+
 def test_a_shown_builtin_runs_unchanged_from_anywhere(cli, tmp_path):
     (tmp_path / "mine.yaml").write_text(cli("show", "wander").out)
     a = cli("run", tmp_path / "mine.yaml", "--out", tmp_path / "a", "--duration", "5", "--quiet")

@@ -318,6 +318,11 @@ _EVENT_STYLE = {
 }
 
 
+LEGEND_ROBOTS = 8
+"""Above this many robots, the path picture names no robot in its legend (a legend of hundreds of
+entries would leave no room for the map)."""
+
+
 def run_path(run, path: str | os.PathLike[str]) -> Path:
     """The world with every robot's path, its goals and chargers, and its events marked."""
     sc = run.scenario
@@ -331,10 +336,13 @@ def run_path(run, path: str | os.PathLike[str]) -> Path:
         ax.add_patch(Circle(ch["center"], ch["radius"], facecolor="tab:green", alpha=0.25, edgecolor="tab:green"))
         ax.annotate("charger", ch["center"], fontsize=7, ha="center", va="center", color="darkgreen")
     labelled: set[str] = set()
-    for r in run.robots:
+    # One legend entry a robot while they fit; a crowd gets one entry for all its paths.
+    crowd = len(run.robots) > LEGEND_ROBOTS
+    for i, r in enumerate(run.robots):
         t, x, y = r["t"], r["x"], r["y"]
-        (line,) = ax.plot(x, y, lw=1.6, label=f"{r.name}: path")
-        ax.plot(x[0], y[0], "o", color=line.get_color(), ms=8)
+        label = (f"{len(run.robots)} robots: paths" if i == 0 else None) if crowd else f"{r.name}: path"
+        (line,) = ax.plot(x, y, lw=1.0 if crowd else 1.6, label=label)
+        ax.plot(x[0], y[0], "o", color=line.get_color(), ms=4 if crowd else 8)
         for et, kind, _name in r.events:
             if kind not in _EVENT_STYLE:
                 continue
