@@ -26,6 +26,14 @@ world:
   circles: [{center: [1, 1], radius: 0.5}, {center: [-2, 2], radius: 0.4}]
   boxes: [{center: [2, -2], size: [0.8, 0.8], yaw: 0.3}]
 robots:
+  - name: i
+    count: 37
+    placement: random_free
+    robot: {preset: pioneer-p3dx, model: identified, body_radius: 0.2}
+    behaviour:
+      patterns: [{name: go, stimulus: time, dof: translate, response: {constant: 0.7}, utility: {constant: 1.0}}]
+      packets: [{name: go, patterns: [go]}]
+      scripts: [{name: default, packets: [go]}]
   - name: v
     count: COUNT_V
     placement: random_free
@@ -49,31 +57,27 @@ robots:
           utility: {constant: 1.0}
       packets: [{name: avoid, patterns: [forward, turn]}]
       scripts: [{name: default, packets: [avoid]}]
-  - name: i
-    count: 37
-    placement: random_free
-    robot: {preset: pioneer-p3dx, model: identified, body_radius: 0.2}
-    behaviour:
-      patterns: [{name: go, stimulus: time, dof: translate, response: {constant: 0.7}, utility: {constant: 1.0}}]
-      packets: [{name: go, patterns: [go]}]
-      scripts: [{name: default, packets: [go]}]
 """
 
 
-@pytest.mark.parametrize("robot", ["pioneer-p3dx", "ivwan"])
-def test_how_robots_are_grouped_into_lanes_changes_no_bit(tmp_path, robot):
-    # 203 voltage-model robots (stepped eight at a time in SIMD lanes) and 37 of the identified
-    # model (one by one), crowded so that many are in contact: each thread count cuts them into
-    # other chunks and groups (56, 24 and 8 robots a chunk), and moves a different number alone.
+@pytest.mark.parametrize(("robot", "count"), [("pioneer-p3dx", 208), ("ivwan", 206)])
+def test_how_robots_are_grouped_into_lanes_changes_no_bit(tmp_path, robot, count):
+    # 37 robots of the identified model (stepped one by one) and 208 or 206 of eq. (6) (eight at a
+    # time in SIMD lanes; 245 or 243 in all, so a group of 5 fills lanes with padding, or one of 3
+    # goes one by one), crowded so that many are in contact: each thread count cuts them into
+    # other chunks and groups (56, 24 and 8 robots a chunk).
     f = tmp_path / "crowd.yaml"
-    f.write_text(CROWD.replace("COUNT_V", "203").replace("ROBOT_V", robot))
-    texts = []
+    f.write_text(CROWD.replace("COUNT_V", str(count)).replace("ROBOT_V", robot))
+    texts, summaries = [], []
     for threads in (1, 2, 8):
         run = utilitor.run(f, threads=threads)
         texts.append(run.write_timeline(tmp_path / f"t{threads}.csv").read_bytes())
+        summary = run.summary()
+        summary.pop("performance", None)
+        summaries.append(json.dumps(summary, sort_keys=True))  # distance and energy too
     assert texts[0] == texts[1] == texts[2]
-    summary = run.summary()
-    assert sum(r["collisions"] for r in summary["robots"]) > 20, "the crowd must press on things"
+    assert summaries[0] == summaries[1] == summaries[2]
+    assert sum(r["collisions"] for r in run.summary()["robots"]) > 20, "the crowd must press on things"
 
 
 def test_random_free_placement_overlaps_nothing():

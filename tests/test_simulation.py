@@ -59,3 +59,25 @@ def test_stepping_matches_a_run_and_readings_have_one_column_per_sonar():
     run = utilitor.run("wander", robots=5)
     np.testing.assert_array_equal(sim.poses(), [r.final_pose for r in run.robots])
     np.testing.assert_array_equal(sim.run().robots[3]["x"], run.robots[3]["x"])
+
+
+def test_poses_speeds_and_readings_are_live_read_only_views_not_copies():
+    sim = utilitor.Simulation.from_scenario("wander", robots=6)
+    poses, speeds, readings = sim.poses(), sim.velocities(), sim.readings()
+    assert not poses.flags.owndata and not poses.flags.writeable
+    start = poses.copy()
+    sim.step(40)
+    # The same memory, refreshed in place by the step: nothing was copied to hand it out.
+    assert sim.poses() is poses and np.shares_memory(poses, sim.poses())
+    assert sim.velocities() is speeds and sim.readings() is readings
+    assert not np.array_equal(poses, start)
+    # A run one period longer records the state at t = 2 s as its row 40; the readings held are
+    # those sensed at the last instant stepped, row 39.
+    longer = utilitor.Simulation.from_scenario("wander", robots=6, record=True)
+    longer.step(41)
+    rows = longer.run().robots
+    np.testing.assert_array_equal(poses, [(r["x"][40], r["y"][40], r["phi"][40]) for r in rows])
+    np.testing.assert_array_equal(speeds, [(r["u"][40], r["omega"][40]) for r in rows])
+    np.testing.assert_array_equal(readings[:, 0], [r["sonar.sonar_0"][39] for r in rows])
+    with pytest.raises(ValueError, match="read-only"):
+        poses[0, 0] = 1.0

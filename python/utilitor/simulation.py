@@ -29,7 +29,9 @@ class Simulation:
     """A scenario in motion, one control period at a time.
 
     Arrays are (N, …) in robot order: :meth:`poses` (x, y, φ of G), :meth:`velocities` (u, ω),
-    :meth:`readings` (each robot's sonars, REP 117). :meth:`set_voltages` takes the motors over
+    :meth:`readings` (each robot's sonars, REP 117). They are read-only views of arrays the
+    simulation refreshes in place after every step, handed out without a copy: each always
+    shows the latest state (``.copy()`` keeps one). :meth:`set_voltages` takes the motors over
     with an (N, 2) array of (e_right, e_left) volts — the behaviours still run, their output is
     ignored — until :meth:`release`.
     """
@@ -97,15 +99,16 @@ class Simulation:
         return self._core.threads
 
     def poses(self) -> np.ndarray:
-        """(N, 3): x, y, φ of each robot's centre of mass G."""
+        """(N, 3): x, y, φ of each robot's centre of mass G (a live, read-only view)."""
         return self._core.poses()
 
     def velocities(self) -> np.ndarray:
-        """(N, 2): u, ω."""
+        """(N, 2): u, ω (a live, read-only view)."""
         return self._core.velocities()
 
     def readings(self) -> np.ndarray:
-        """(N, S): each robot's latest sonar readings, m (inf: no echo; NaN pads shorter rows)."""
+        """(N, S): each robot's latest sonar readings, m (inf: no echo; NaN pads shorter rows; a
+        live, read-only view)."""
         return self._core.readings()
 
     def set_voltages(self, volts: Any, robot: int | None = None) -> None:

@@ -1,8 +1,9 @@
 //! `Simulation`: a scenario stepped from Python, the GIL released while it steps (Python
-//! callbacks take it back); poses, velocities, readings and the recorded rows come out as numpy
-//! arrays, voltages go in. `utilitor.run` is built on it.
+//! callbacks take it back); poses, velocities and readings are numpy arrays refreshed in place
+//! after every step (handed out without a copy), the recorded rows come out as numpy arrays,
+//! voltages go in. `utilitor.run` is built on it.
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use utilitor_core::behaviour::Callbacks;
@@ -18,6 +19,61 @@ pub struct PySimulation {
     engine: Engine,
     threads: Threads,
     callbacks: Option<PyCallbacks>,
+    views: Views,
+}
+
+/// The latest poses (N, 3), speeds (N, 2) and sonar readings (N, S) of the robots: arrays the
+/// simulation owns and refreshes in place after every step, with the GIL held so that no Python
+/// code reads them half written; `poses()` and the others hand out read-only views of them.
+struct Views {
+    /// Poses, velocities and readings.
+    arrays: [Written; 3],
+}
+
+/// An array the simulation writes, and the read-only view of it that it hands out.
+type Written = (Py<PyArray2<f64>>, Py<PyArray2<f64>>);
+
+impl Views {
+    fn new(py: Python<'_>, engine: &Engine) -> PyResult<Self> {
+        let width = engine.sonar_readings().map(Iterator::count).max().unwrap_or(0);
+        let n = engine.robots();
+        let pair = |columns: usize| -> PyResult<Written> {
+            let array = PyArray2::<f64>::zeros(py, [n, columns], false);
+            let view = array.call_method0("view")?;
+            view.getattr("flags")?.setattr("writeable", false)?;
+            Ok((array.unbind(), view.cast_into::<PyArray2<f64>>()?.unbind()))
+        };
+        let views = Views {
+            arrays: [pair(3)?, pair(2)?, pair(width)?],
+        };
+        views.refresh(py, engine)?;
+        Ok(views)
+    }
+
+    /// Writes the engine's latest state into the arrays.
+    fn refresh(&self, py: Python<'_>, engine: &Engine) -> PyResult<()> {
+        let [poses, speeds, readings] = &self.arrays;
+        let (mut poses, mut speeds) = (poses.0.bind(py).try_readwrite()?, speeds.0.bind(py).try_readwrite()?);
+        let (mut poses, mut speeds) = (poses.as_array_mut(), speeds.as_array_mut());
+        for (i, s) in engine.states().enumerate() {
+            (poses[[i, 0]], poses[[i, 1]], poses[[i, 2]]) = (s.x, s.y, s.phi);
+            (speeds[[i, 0]], speeds[[i, 1]]) = (s.u, s.omega);
+        }
+        let mut readings = readings.0.bind(py).try_readwrite()?;
+        let mut readings = readings.as_array_mut();
+        readings.fill(f64::NAN);
+        for (i, row) in engine.sonar_readings().enumerate() {
+            for (j, r) in row.enumerate() {
+                readings[[i, j]] = r;
+            }
+        }
+        Ok(())
+    }
+
+    /// The read-only view of array `k` (0 poses, 1 velocities, 2 readings).
+    fn view<'py>(&self, py: Python<'py>, k: usize) -> Bound<'py, PyArray2<f64>> {
+        self.arrays[k].1.bind(py).clone()
+    }
 }
 
 /// Python callables for external stimuli and patterns.
@@ -77,21 +133,6 @@ impl Callbacks for PyCallbacks {
     }
 }
 
-fn rows<'py>(py: Python<'py>, rows: Vec<Vec<f64>>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let width = rows.iter().map(Vec::len).max().unwrap_or(0);
-    let padded: Vec<Vec<f64>> = rows
-        .into_iter()
-        .map(|mut r| {
-            r.resize(width, f64::NAN);
-            r
-        })
-        .collect();
-    if padded.is_empty() {
-        return Ok(PyArray2::zeros(py, [0, width], false));
-    }
-    Ok(PyArray2::from_vec2(py, &padded)?)
-}
-
 #[pymethods]
 impl PySimulation {
     /// Sets `scenario` up; `record` keeps every robot's rows (until `drain`); `stimuli` and
@@ -115,6 +156,7 @@ impl PySimulation {
             patterns: patterns.unwrap_or_else(|| PyDict::new(py)).unbind(),
         });
         Ok(PySimulation {
+            views: Views::new(py, &engine)?,
             engine,
             threads: Threads::new(threads).map_err(run_error)?,
             callbacks,
@@ -137,6 +179,7 @@ impl PySimulation {
             }
             Ok(done)
         });
+        self.views.refresh(py, &self.engine)?;
         if let Some(err) = PyErr::take(py) {
             return Err(err);
         }
@@ -173,19 +216,20 @@ impl PySimulation {
         self.threads.count()
     }
 
-    /// Poses of G, shape (N, 3): x, y, φ.
-    fn poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, self.engine.states().map(|s| vec![s.x, s.y, s.phi]).collect())
+    /// Poses of G, shape (N, 3): x, y, φ (a read-only view, refreshed by every step).
+    fn poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.views.view(py, 0)
     }
 
-    /// Speeds, shape (N, 2): u, ω.
-    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, self.engine.states().map(|s| vec![s.u, s.omega]).collect())
+    /// Speeds, shape (N, 2): u, ω (a read-only view, refreshed by every step).
+    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.views.view(py, 1)
     }
 
-    /// Latest sonar readings, shape (N, S) (REP 117; NaN pads robots with fewer sonars).
-    fn readings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        rows(py, self.engine.sonar_readings().map(Iterator::collect).collect())
+    /// Latest sonar readings, shape (N, S) (REP 117; NaN pads robots with fewer sonars; a
+    /// read-only view, refreshed by every step).
+    fn readings<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        self.views.view(py, 2)
     }
 
     /// Commands the motors from now on: shape (N, 2), e_right and e_left in volts; with

@@ -141,6 +141,7 @@ mod tests {
 
     #[test]
     fn every_compiled_path_steps_lanes_to_the_bits_of_one_robot() {
+        const L: usize = 8; // as the engine steps them
         let motor = |k: f64| Motor {
             resistance: 0.7 + k,
             torque_constant: 0.9,
@@ -148,21 +149,21 @@ mod tests {
             inertia: 0.01,
             viscous_friction: 0.02 * k,
         };
-        let models: [VoltageDynamics; 4] = std::array::from_fn(|l| {
+        let models: [VoltageDynamics; L] = std::array::from_fn(|l| {
             let k = l as f64;
-            VoltageDynamics::new(9.0 + k, 0.3, 0.1, 0.1, 0.35, 0.05 * k, motor(k))
+            VoltageDynamics::new(9.0 + k, 0.3, 0.1, 0.1, 0.35, 0.05 * (k - 3.0), motor(k))
         });
-        let e: [Voltages; 4] = std::array::from_fn(|l| Voltages {
-            right: 12.0 - 5.0 * l as f64,
-            left: 3.0 * l as f64 - 6.0,
+        let e: [Voltages; L] = std::array::from_fn(|l| Voltages {
+            right: 12.0 - 3.0 * l as f64,
+            left: 2.0 * l as f64 - 6.0,
         });
         let lanes = VoltageLanes::new(std::array::from_fn(|l| &models[l]), &e);
-        let start: [State; 4] = std::array::from_fn(|l| State {
+        let start: [State; L] = std::array::from_fn(|l| State {
             x: l as f64,
             y: -0.5,
             phi: 1.0 - l as f64,
-            u: 0.3 * l as f64,
-            omega: [2.0, -80.0, 0.0, 0.7][l], // lane 1 turns past the series' range
+            u: 0.3 * l as f64 - 0.6,
+            omega: [2.0, -80.0, 0.0, 0.7, 25.0, -0.01, 3.0, -2.5][l], // lanes 1 and 4 turn past the series
         });
         let s = StateOf::of(&start);
         let heading = (
@@ -170,28 +171,32 @@ mod tests {
             Lanes::from_fn(|l| start[l].phi.cos()),
         );
         let h = 0.001;
-        let mut paths = vec![
+        #[cfg(target_arch = "x86_64")]
+        let vector = [
+            // SAFETY: each runs only where the CPU has just said it has the feature.
+            std::arch::is_x86_feature_detected!("avx2")
+                .then(|| ("avx2", unsafe { Integrator::Rk4.advance_avx2(&lanes, &s, h, heading) })),
+            std::arch::is_x86_feature_detected!("avx512f").then(|| {
+                ("avx512", unsafe {
+                    Integrator::Rk4.advance_avx512(&lanes, &s, h, heading)
+                })
+            }),
+        ];
+        #[cfg(not(target_arch = "x86_64"))]
+        let vector: [Option<(&str, Stepped<Lanes<L>>)>; 0] = [];
+        let paths: Vec<_> = [
             ("baseline", Integrator::Rk4.advance(&lanes, &s, h, heading)),
             ("widest", Integrator::Rk4.advance_widest(&lanes, &s, h, heading)),
-        ];
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has just said it runs AVX2.
-                paths.push(("avx2", unsafe { Integrator::Rk4.advance_avx2(&lanes, &s, h, heading) }));
-            }
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                // SAFETY: the CPU has just said it runs AVX-512F.
-                paths.push(("avx512", unsafe {
-                    Integrator::Rk4.advance_avx512(&lanes, &s, h, heading)
-                }));
-            }
-        }
-        for l in 0..4 {
-            let (alone, (sin, cos)) = Integrator::Rk4.step_from(&models[l], &start[l], e[l], h, start[l].phi.sin_cos());
+        ]
+        .into_iter()
+        .chain(vector.into_iter().flatten())
+        .collect();
+        let bits = |(s, (sin, cos)): Stepped| (s.to_array().map(f64::to_bits), sin.to_bits(), cos.to_bits());
+        for l in 0..L {
+            let alone = Integrator::Rk4.step_from(&models[l], &start[l], e[l], h, start[l].phi.sin_cos());
             for (name, (next, heading)) in &paths {
-                let got = (next.lane(l), heading.0 .0[l], heading.1 .0[l]);
-                assert_eq!(got, (alone, sin, cos), "{name}, lane {l}");
+                let got = (next.lane(l), (heading.0 .0[l], heading.1 .0[l]));
+                assert_eq!(bits(got), bits(alone), "{name}, lane {l}");
             }
         }
     }

@@ -70,6 +70,7 @@ impl Motor {
         e / self.resistance
     }
 }
+
 /// The armature current i = (E − kb·ω_w)/Ra, A, in numbers `T`: one motor's `f64`, or
 /// [`Lanes`](crate::math::lanes::Lanes) of motors.
 #[inline(always)]

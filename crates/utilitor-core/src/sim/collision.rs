@@ -121,8 +121,9 @@ mod tests {
 
     #[test]
     fn a_step_gone_non_finite_is_left_to_the_run_to_report() {
-        // Everything touches: a finite step would be stopped; an infinite one must not be
-        // searched for its contact (the samples and the gallop would never end).
+        // Everything touches: a finite step is stopped, but a step gone non-finite must come
+        // back as it is for the run to report it (searching its contact gave a finite stop
+        // that hid the error, or, when only some of the way touches, never ended).
         let robot = Robot::new(crate::robot::RobotSpec::preset("ivwan").unwrap());
         let before = State::default();
         for x in [f64::INFINITY, f64::NAN] {

@@ -15,7 +15,7 @@ use crate::behaviour::script::Change;
 use crate::behaviour::stimulus::{bearing, wander, Builtin};
 use crate::behaviour::{Callbacks, Controller, Decision, Dof};
 use crate::math::{Frame, Pose, Vec2};
-use crate::robot::{Robot, State, Voltages};
+use crate::robot::{Model, Robot, State, Voltages};
 use crate::sensing::rng::Stream;
 use crate::sensing::{Body, Reading, Scene, Sensor, SensorState};
 use crate::world::DiscGrid;
@@ -160,6 +160,8 @@ struct Agent {
     decision: Decision,
     /// (sin φ, cos φ) of `state`: worked out for sensing, used again for moving.
     heading: (f64, f64),
+    /// Whether it moves by eq. (6), the model that steps in SIMD lanes.
+    voltage: bool,
 }
 
 /// What the robots being moved on a thread work in: one per thread, reused period after period.
@@ -497,6 +499,7 @@ impl Engine {
                 drained_events: 0,
                 decision: Decision::default(),
                 heading: (0.0, 1.0),
+                voltage: matches!(setup.robot.model, Model::Voltage(_)),
             });
         }
         let mut grid = DiscGrid::default();
@@ -694,7 +697,7 @@ impl Engine {
                 base,
                 radius: robot.spec.body_radius,
                 wheels,
-                geometry: (robot.spec.wheel_radius, robot.spec.wheel_separation),
+                geometry: robot.geometry(),
             };
             a.sensors.update(&robot.sensors, &scene, &body, t - last_t);
             let odometry = a.sensors.readings.iter().find_map(|r| match r {
@@ -845,11 +848,13 @@ impl Engine {
         self.agents.par_chunks_mut(chunk).enumerate().for_each(|(c, agents)| {
             SCRATCH.with_borrow_mut(|scratch| {
                 // Robots in contact take every step anew, the others follow their free path:
-                // grouped apart, a group's lanes are seldom stepped both ways.
+                // grouped apart, a group's lanes are seldom stepped both ways. And a robot of
+                // another model than eq. (6) makes its whole group step one by one: they go last.
                 let mut order = std::mem::take(&mut scratch.order);
                 order.clear();
-                order.extend((0..agents.len()).filter(|&i| !agents[i].contact));
-                order.extend((0..agents.len()).filter(|&i| agents[i].contact));
+                for key in [(false, true), (false, false), (true, true), (true, false)] {
+                    order.extend((0..agents.len()).filter(|&i| (agents[i].contact, agents[i].voltage) == key));
+                }
                 for lanes in order.chunks(LANES) {
                     period.move_group(agents, c * chunk, lanes, scratch);
                 }

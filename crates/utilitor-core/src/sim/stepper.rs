@@ -198,9 +198,15 @@ mod tests {
             let stepper = Stepper::new(len, |l| pick[l], |l| e[l]);
             assert!(stepper.lanes.is_none(), "{len} robots");
             let group = stepper.step(&Group::of(|l| from[l]), 0.001);
+            let power = stepper.power(&group);
             for l in 0..len {
                 let alone = Integrator::Rk4.step_from(pick[l], &from[l].0, e[l], 0.001, from[l].1);
                 assert_eq!(group.lane(l).0, alone.0, "lane {l} of {len}");
+                assert_eq!(
+                    power.0[l].to_bits(),
+                    pick[l].power(&alone.0, e[l]).to_bits(),
+                    "lane {l} of {len}"
+                );
             }
         }
     }
