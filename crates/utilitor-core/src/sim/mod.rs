@@ -4,6 +4,7 @@
 //! - [`drive`]: a robot under a voltage schedule, open loop ([`drive()`](drive::drive)).
 //! - [`collision`]: the body stops at obstacles; contacts are counted.
 //! - [`stepper`]: robots stepped side by side in SIMD lanes ([`stepper::Stepper`]).
+//! - `motion`: the move phase of a period, robots in groups of lanes, each stopping at contact.
 //! - [`scenario`]: scenario files and the built-ins ([`Scenario`]).
 //! - [`run`]: a scenario run — sense, decide, move — and its [`Record`].
 //! - [`trajectory`]: the recorded columns ([`Trajectory`], [`COLUMNS`]).
@@ -12,6 +13,7 @@
 pub mod collision;
 pub mod drive;
 pub mod error;
+mod motion;
 pub mod run;
 pub mod scenario;
 pub mod stepper;
