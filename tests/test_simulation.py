@@ -68,8 +68,8 @@ def test_poses_speeds_and_readings_are_live_read_only_views_not_copies():
     start = poses.copy()
     sim.step(40)
     # The same memory, refreshed in place by the step: nothing was copied to hand it out.
-    assert sim.poses() is poses and np.shares_memory(poses, sim.poses())
-    assert sim.velocities() is speeds and sim.readings() is readings
+    assert np.shares_memory(poses, sim.poses()) and np.shares_memory(speeds, sim.velocities())
+    assert np.shares_memory(readings, sim.readings())
     assert not np.array_equal(poses, start)
     # A run one period longer records the state at t = 2 s as its row 40; the readings held are
     # those sensed at the last instant stepped, row 39.
@@ -81,3 +81,14 @@ def test_poses_speeds_and_readings_are_live_read_only_views_not_copies():
     np.testing.assert_array_equal(readings[:, 0], [r["sonar.sonar_0"][39] for r in rows])
     with pytest.raises(ValueError, match="read-only"):
         poses[0, 0] = 1.0
+    # Each call is a view of its own: reshaping one leaves the next as it was.
+    poses.shape = (-1,)
+    assert sim.poses().shape == (6, 3)
+    # A base made read-only from Python cannot stop the stepping: it gets new arrays, and the
+    # views already handed out keep what they showed.
+    held = sim.poses()
+    held.base.flags.writeable = False
+    before = held.copy()
+    sim.step(5)
+    np.testing.assert_array_equal(held, before)
+    assert not np.array_equal(sim.poses(), before) and not np.shares_memory(held, sim.poses())

@@ -31,7 +31,8 @@ class Simulation:
     Arrays are (N, …) in robot order: :meth:`poses` (x, y, φ of G), :meth:`velocities` (u, ω),
     :meth:`readings` (each robot's sonars, REP 117). They are read-only views of arrays the
     simulation refreshes in place after every step, handed out without a copy: each always
-    shows the latest state (``.copy()`` keeps one). :meth:`set_voltages` takes the motors over
+    shows the latest state (``.copy()`` keeps one; copy between steps, as another thread's copy
+    may mix two). :meth:`set_voltages` takes the motors over
     with an (N, 2) array of (e_right, e_left) volts — the behaviours still run, their output is
     ignored — until :meth:`release`.
     """

@@ -3,7 +3,7 @@
 //! after every step (handed out without a copy), the recorded rows come out as numpy arrays,
 //! voltages go in. `utilitor.run` is built on it.
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use utilitor_core::behaviour::Callbacks;
@@ -23,43 +23,44 @@ pub struct PySimulation {
 }
 
 /// The latest poses (N, 3), speeds (N, 2) and sonar readings (N, S) of the robots: arrays the
-/// simulation owns and refreshes in place after every step, with the GIL held so that no Python
-/// code reads them half written; `poses()` and the others hand out read-only views of them.
+/// simulation owns and refreshes in place after every step, with the GIL held; `poses()` and the
+/// others hand out a new read-only view of them on each call (no copy of the data). NumPy lets
+/// the GIL go while it copies a large array, so a copy taken on another thread while this one
+/// steps may mix two steps: copy between steps.
 struct Views {
     /// Poses, velocities and readings.
-    arrays: [Written; 3],
+    arrays: [Py<PyArray2<f64>>; 3],
 }
-
-/// An array the simulation writes, and the read-only view of it that it hands out.
-type Written = (Py<PyArray2<f64>>, Py<PyArray2<f64>>);
 
 impl Views {
     fn new(py: Python<'_>, engine: &Engine) -> PyResult<Self> {
         let width = engine.sonar_readings().map(Iterator::count).max().unwrap_or(0);
         let n = engine.robots();
-        let pair = |columns: usize| -> PyResult<Written> {
-            let array = PyArray2::<f64>::zeros(py, [n, columns], false);
-            let view = array.call_method0("view")?;
-            view.getattr("flags")?.setattr("writeable", false)?;
-            Ok((array.unbind(), view.cast_into::<PyArray2<f64>>()?.unbind()))
-        };
-        let views = Views {
-            arrays: [pair(3)?, pair(2)?, pair(width)?],
+        let mut views = Views {
+            arrays: [3, 2, width].map(|columns| PyArray2::<f64>::zeros(py, [n, columns], false).unbind()),
         };
         views.refresh(py, engine)?;
         Ok(views)
     }
 
-    /// Writes the engine's latest state into the arrays.
-    fn refresh(&self, py: Python<'_>, engine: &Engine) -> PyResult<()> {
+    /// Writes the engine's latest state into the arrays. An array that cannot be written (its
+    /// base made read-only from Python, or borrowed by another thread) is replaced by a new one:
+    /// the views already handed out of it then keep the state they showed.
+    fn refresh(&mut self, py: Python<'_>, engine: &Engine) -> PyResult<()> {
+        for a in &mut self.arrays {
+            if a.bind(py).try_readwrite().is_err() {
+                let shape = a.bind(py).shape().to_vec();
+                *a = PyArray2::<f64>::zeros(py, [shape[0], shape[1]], false).unbind();
+            }
+        }
         let [poses, speeds, readings] = &self.arrays;
-        let (mut poses, mut speeds) = (poses.0.bind(py).try_readwrite()?, speeds.0.bind(py).try_readwrite()?);
+        let (mut poses, mut speeds) = (poses.bind(py).try_readwrite()?, speeds.bind(py).try_readwrite()?);
         let (mut poses, mut speeds) = (poses.as_array_mut(), speeds.as_array_mut());
         for (i, s) in engine.states().enumerate() {
             (poses[[i, 0]], poses[[i, 1]], poses[[i, 2]]) = (s.x, s.y, s.phi);
             (speeds[[i, 0]], speeds[[i, 1]]) = (s.u, s.omega);
         }
-        let mut readings = readings.0.bind(py).try_readwrite()?;
+        let mut readings = readings.bind(py).try_readwrite()?;
         let mut readings = readings.as_array_mut();
         readings.fill(f64::NAN);
         for (i, row) in engine.sonar_readings().enumerate() {
@@ -70,9 +71,11 @@ impl Views {
         Ok(())
     }
 
-    /// The read-only view of array `k` (0 poses, 1 velocities, 2 readings).
-    fn view<'py>(&self, py: Python<'py>, k: usize) -> Bound<'py, PyArray2<f64>> {
-        self.arrays[k].1.bind(py).clone()
+    /// A new read-only view of array `k` (0 poses, 1 velocities, 2 readings).
+    fn view<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let view = self.arrays[k].bind(py).call_method0("view")?;
+        view.getattr("flags")?.setattr("writeable", false)?;
+        Ok(view.cast_into::<PyArray2<f64>>()?)
     }
 }
 
@@ -179,11 +182,12 @@ impl PySimulation {
             }
             Ok(done)
         });
-        self.views.refresh(py, &self.engine)?;
+        let refreshed = self.views.refresh(py, &self.engine);
         if let Some(err) = PyErr::take(py) {
             return Err(err);
         }
-        done.map_err(run_error)
+        let done = done.map_err(run_error)?;
+        refreshed.map(|()| done)
     }
 
     /// Control instants of the whole run.
@@ -216,19 +220,19 @@ impl PySimulation {
         self.threads.count()
     }
 
-    /// Poses of G, shape (N, 3): x, y, φ (a read-only view, refreshed by every step).
-    fn poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    /// Poses of G, shape (N, 3): x, y, φ (a new read-only view of memory refreshed by every step).
+    fn poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         self.views.view(py, 0)
     }
 
-    /// Speeds, shape (N, 2): u, ω (a read-only view, refreshed by every step).
-    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    /// Speeds, shape (N, 2): u, ω (a new read-only view of memory refreshed by every step).
+    fn velocities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         self.views.view(py, 1)
     }
 
     /// Latest sonar readings, shape (N, S) (REP 117; NaN pads robots with fewer sonars; a
-    /// read-only view, refreshed by every step).
-    fn readings<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    /// new read-only view of memory refreshed by every step).
+    fn readings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         self.views.view(py, 2)
     }
 

@@ -4,16 +4,14 @@
 //! - [`drive`]: a robot under a voltage schedule, open loop ([`drive()`](drive::drive)).
 //! - [`collision`]: the body stops at obstacles; contacts are counted.
 //! - [`stepper`]: robots stepped side by side in SIMD lanes ([`stepper::Stepper`]).
-//! - `motion`: the move phase of a period, robots in groups of lanes, each stopping at contact.
 //! - [`scenario`]: scenario files and the built-ins ([`Scenario`]).
-//! - [`run`]: a scenario run — sense, decide, move — and its [`Record`].
+//! - [`run`]: a scenario run — sense, decide, move (`run/motion.rs`) — and its [`Record`].
 //! - [`trajectory`]: the recorded columns ([`Trajectory`], [`COLUMNS`]).
 //! - [`error`]: why a run stops ([`RunError`]).
 
 pub mod collision;
 pub mod drive;
 pub mod error;
-mod motion;
 pub mod run;
 pub mod scenario;
 pub mod stepper;

@@ -9,7 +9,6 @@ use rayon::prelude::*;
 
 use super::collision::touches;
 use super::error::RunError;
-use super::motion::Period;
 use super::scenario::Scenario;
 use crate::behaviour::script::Change;
 use crate::behaviour::stimulus::{bearing, wander, Builtin};
@@ -19,6 +18,9 @@ use crate::robot::{Model, Robot, State, Voltages};
 use crate::sensing::rng::Stream;
 use crate::sensing::{Body, Reading, Scene, Sensor, SensorState};
 use crate::world::DiscGrid;
+use motion::Period;
+
+mod motion;
 
 /// What happened, for `summary.json` and the pictures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -139,29 +141,29 @@ pub struct Record {
 }
 
 /// One robot in motion: its state, its held readings, its controller and what it records.
-pub(super) struct Agent {
-    pub(super) state: State,
-    pub(super) sensors: SensorState,
-    pub(super) controller: Controller,
-    pub(super) values: Vec<f64>,
-    pub(super) goal: usize,
-    pub(super) contact: bool,
-    pub(super) charging: Option<usize>,
-    pub(super) voltages: Voltages,
-    pub(super) record: RobotRecord,
-    pub(super) error: Option<RunError>,
+struct Agent {
+    state: State,
+    sensors: SensorState,
+    controller: Controller,
+    values: Vec<f64>,
+    goal: usize,
+    contact: bool,
+    charging: Option<usize>,
+    voltages: Voltages,
+    record: RobotRecord,
+    error: Option<RunError>,
     /// Voltages commanded from outside (an external controller), instead of the behaviour's.
-    pub(super) external: Option<Voltages>,
+    external: Option<Voltages>,
     /// Index in `sensors.readings` of each sonar, in the order of the `sonar.*` columns.
-    pub(super) sonars: Vec<usize>,
+    sonars: Vec<usize>,
     /// Events already handed out by [`Engine::drain`].
-    pub(super) drained_events: usize,
+    drained_events: usize,
     /// The latest decision (kept to reuse its memory).
-    pub(super) decision: Decision,
+    decision: Decision,
     /// (sin φ, cos φ) of `state`: worked out for sensing, used again for moving.
-    pub(super) heading: (f64, f64),
+    heading: (f64, f64),
     /// Whether it moves by eq. (6), the model that steps in SIMD lanes.
-    pub(super) voltage: bool,
+    voltage: bool,
 }
 
 /// `r` with the final pose and battery of a robot in `state` run by `controller`.

@@ -1,16 +1,17 @@
-//! The move phase of a control period: every robot integrates eq. (6) under its held voltages
-//! and stops at what it touches, all against one snapshot of the other robots. Robots move in
-//! groups of [`LANES`] whose RK4 steps run side by side in SIMD lanes ([`Stepper`]); each robot's
-//! contact tests are its own (see docs/performance.md, "Move").
+//! The move phase of a control period: every robot integrates its dynamics (eq. (6), or the
+//! identified model) under its held voltages and stops at what it touches, all against one
+//! snapshot of the other robots. Robots move in groups of [`LANES`] whose RK4 steps run side by
+//! side in SIMD lanes ([`Stepper`]); each robot's contact tests are its own (see
+//! docs/performance.md, "Move").
 
 use rayon::prelude::*;
 
-use super::collision::{resolve, Surroundings, RELEASE};
-use super::error::RunError;
-use super::run::{Agent, Event, EventKind};
-use super::scenario::{RobotSetup, Scenario};
-use super::stepper::{Group, Stepper, LANES};
+use super::{Agent, Event, EventKind};
 use crate::robot::Robot;
+use crate::sim::collision::{resolve, Surroundings, RELEASE};
+use crate::sim::error::RunError;
+use crate::sim::scenario::{RobotSetup, Scenario};
+use crate::sim::stepper::{Group, Stepper, LANES};
 use crate::world::DiscGrid;
 
 /// What the robots being moved on a thread work in: one per thread, reused period after period.
@@ -59,12 +60,12 @@ impl Period<'_> {
         let chunk = (agents.len() / (4 * rayon::current_num_threads())).clamp(LANES, 8 * LANES) / LANES * LANES;
         agents.par_chunks_mut(chunk).enumerate().for_each(|(c, agents)| {
             SCRATCH.with_borrow_mut(|scratch| {
-                // Robots in contact take every step anew, the others follow their free path:
-                // grouped apart, a group's lanes are seldom stepped both ways. And a robot of
-                // another model than eq. (6) makes its whole group step one by one: they go last.
+                // A robot of another model than eq. (6) makes its whole group step one by one:
+                // they go last. And robots in contact take every step anew, the others follow
+                // their free path: grouped apart, a group's lanes are seldom stepped both ways.
                 let mut order = std::mem::take(&mut scratch.order);
                 order.clear();
-                for key in [(false, true), (false, false), (true, true), (true, false)] {
+                for key in [(false, true), (true, true), (false, false), (true, false)] {
                     order.extend((0..agents.len()).filter(|&i| (agents[i].contact, agents[i].voltage) == key));
                 }
                 for lanes in order.chunks(LANES) {
