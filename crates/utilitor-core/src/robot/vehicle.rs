@@ -102,7 +102,8 @@ impl Robot {
     /// Wheel angular speeds ω_r,l = (u ± d·ω/2)/r, rad/s.
     #[inline]
     pub fn wheel_speeds(&self, s: &State) -> (f64, f64) {
-        wheel_speeds(s, self.spec.wheel_radius, self.spec.wheel_separation)
+        let (r, d) = self.geometry();
+        wheel_speeds(s, r, d)
     }
 
     /// Wheel speeds, currents, power and the axle centre at state `s` under voltages `e`.

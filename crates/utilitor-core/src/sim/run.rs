@@ -162,7 +162,8 @@ struct Agent {
     decision: Decision,
     /// (sin φ, cos φ) of `state`: worked out for sensing, used again for moving.
     heading: (f64, f64),
-    /// Whether it moves by eq. (6), the model that steps in SIMD lanes.
+    /// Whether it moves by eq. (6), the model that steps in SIMD lanes (the grouping of every
+    /// period reads it here, beside `contact`, rather than through the shared robot).
     voltage: bool,
 }
 
@@ -624,7 +625,7 @@ impl Engine {
         self.k += 1;
         self.last_t = t;
         let Some(next) = next else { return Ok(()) };
-        // Move, in parallel, against the snapshot of the other robots (sim/motion.rs).
+        // Move, in parallel, against the snapshot of the other robots (run/motion.rs).
         let (n, h) = timing.substeps(next - t);
         Period {
             scenario,
